@@ -1,0 +1,378 @@
+//! Case files (SPEC §8): strict TOML parsed in two steps, serde types
+//! ([`raw`]) then validated domain types ([`Case`]). Every error names the
+//! key, the value and the rule it broke, on one line.
+//!
+//! ```
+//! let text = std::fs::read_to_string("cases/uncracked_plate.toml").unwrap();
+//! let case = demfat::case::Case::from_toml(&text).unwrap();
+//! assert_eq!(case.geometry.diameter, 0.002);
+//! ```
+
+pub mod raw;
+
+use serde::Serialize;
+
+use crate::boundary::Control;
+use crate::damage::{L2r, LoadRatio};
+use crate::jump::JumpParams;
+use crate::lattice::PlateSpec;
+use crate::material::Elastic;
+
+pub use raw::SolverKind;
+
+/// A case-file error: one line naming the key and the rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct CaseError(pub String);
+
+/// Plate geometry, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Geometry {
+    /// Plate width, m.
+    pub width: f64,
+    /// Plate height, m.
+    pub height: f64,
+    /// Disc diameter d, m.
+    pub diameter: f64,
+    /// Thickness t, m (default d).
+    pub thickness: f64,
+    /// Half-length of the centre crack, m (none: uncracked).
+    pub crack_half_length: Option<f64>,
+}
+
+impl Geometry {
+    /// The plate for the lattice generator.
+    pub fn plate(&self) -> PlateSpec {
+        PlateSpec { width: self.width, height: self.height, diameter: self.diameter }
+    }
+}
+
+/// Paris-law parameters (crack growth), SI.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Paris {
+    /// Coefficient c, m/cycle/(Pa·√m)^m.
+    pub c: f64,
+    /// Exponent m.
+    pub m: f64,
+    /// Threshold ΔK_th, Pa·√m.
+    pub threshold: Option<f64>,
+    /// Toughness K_c, Pa·√m.
+    pub toughness: Option<f64>,
+}
+
+/// Cyclic loading.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Loading {
+    /// Imposed strain or imposed stress.
+    pub control: Control,
+    /// Peak value of the load: strain (-) or stress (Pa).
+    pub amplitude: f64,
+    /// Load ratio R = min/peak (default -1).
+    pub ratio: LoadRatio,
+    /// Frequency, Hz.
+    pub frequency: f64,
+}
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Solver {
+    /// Quasi-static or explicit dynamic.
+    pub kind: SolverKind,
+    /// Jump in cycles (quasi-static only).
+    pub jump: bool,
+    /// Jump controller settings.
+    pub jump_params: JumpParams,
+    /// Explicit time step, s.
+    pub time_step: Option<f64>,
+    /// Explicit dashpot coefficient, N·s/m.
+    pub damping: Option<f64>,
+}
+
+/// Stop criteria.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stop {
+    /// Cycles to run at most.
+    pub max_cycles: u64,
+    /// Stop once the stiffness ratio is at or below this.
+    pub stiffness_ratio: Option<f64>,
+    /// Stop once the crack length reaches this, m.
+    pub crack_length: Option<f64>,
+}
+
+/// Output settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Output {
+    /// Write a history row at most every this many cycles (default 1: every solved state).
+    pub every: u64,
+    /// Write VTK files.
+    pub vtk: bool,
+    /// Write plots.
+    pub plots: bool,
+}
+
+/// A validated case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    /// Geometry.
+    pub geometry: Geometry,
+    /// Elastic constants.
+    pub material: Elastic,
+    /// Density, kg/m³ (default 2400).
+    pub density: f64,
+    /// L2R damage law.
+    pub damage: L2r,
+    /// Paris law (no crack growth without it).
+    pub paris: Option<Paris>,
+    /// Loading.
+    pub loading: Loading,
+    /// Solver.
+    pub solver: Solver,
+    /// Stop criteria.
+    pub stop: Stop,
+    /// Output.
+    pub output: Output,
+}
+
+/// Default density, kg/m³ (the article gives none).
+pub const DEFAULT_DENSITY: f64 = 2400.0;
+
+impl Case {
+    /// Reads and validates a case file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, CaseError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CaseError(format!("cannot read the case file: {e}")))?;
+        Self::from_toml(&text)
+    }
+
+    /// Parses and validates the text of a case file.
+    pub fn from_toml(text: &str) -> Result<Self, CaseError> {
+        let file: raw::CaseFile = toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
+        Self::validate(file)
+    }
+
+    /// Validates the raw file.
+    pub fn validate(f: raw::CaseFile) -> Result<Self, CaseError> {
+        let g = &f.geometry;
+        positive("geometry.width", g.width)?;
+        positive("geometry.height", g.height)?;
+        positive("geometry.diameter", g.diameter)?;
+        let thickness = match g.thickness {
+            Some(t) => positive("geometry.thickness", t)?,
+            None => g.diameter,
+        };
+        let plate = PlateSpec { width: g.width, height: g.height, diameter: g.diameter };
+        if plate.full_row_len() < 2 || plate.row_count() < 2 {
+            return Err(CaseError(format!(
+                "key 'geometry.diameter' = {}: must leave at least 2 rows of 2 discs in the {} x {} m plate",
+                g.diameter, g.width, g.height
+            )));
+        }
+        let crack_half_length = match &g.crack {
+            Some(c) => {
+                positive("geometry.crack.half_length", c.half_length)?;
+                if 2.0 * c.half_length >= g.width {
+                    return Err(CaseError(format!(
+                        "key 'geometry.crack.half_length' = {}: the crack (2 x half_length) must be shorter than geometry.width = {}",
+                        c.half_length, g.width
+                    )));
+                }
+                Some(c.half_length)
+            }
+            None => None,
+        };
+
+        let m = &f.material;
+        positive("material.young", m.young)?;
+        finite("material.poisson", m.poisson)?;
+        if !(m.poisson > -1.0 && m.poisson <= 1.0 / 3.0 + 1e-12) {
+            return Err(CaseError(format!(
+                "key 'material.poisson' = {}: must lie in (-1, 1/3] (above 1/3 the lattice would need kt < 0)",
+                m.poisson
+            )));
+        }
+        let density = match m.density {
+            Some(rho) => positive("material.density", rho)?,
+            None => DEFAULT_DENSITY,
+        };
+
+        let d = &f.damage;
+        finite("damage.alpha", d.alpha)?;
+        if d.alpha >= 1.0 {
+            return Err(CaseError(format!(
+                "key 'damage.alpha' = {}: must be < 1 (the L2R law is integrated in Y = D^(1-alpha)/(1-alpha))",
+                d.alpha
+            )));
+        }
+        finite("damage.beta", d.beta)?;
+        if d.beta <= -1.0 {
+            return Err(CaseError(format!("key 'damage.beta' = {}: must be > -1", d.beta)));
+        }
+        positive("damage.c", d.c)?;
+
+        let paris = match &f.paris {
+            Some(p) => Some(Paris {
+                c: positive("paris.c", p.c)?,
+                m: positive("paris.m", p.m)?,
+                threshold: p.threshold.map(|v| positive("paris.threshold", v)).transpose()?,
+                toughness: p.toughness.map(|v| positive("paris.toughness", v)).transpose()?,
+            }),
+            None => None,
+        };
+
+        let l = &f.loading;
+        positive("loading.amplitude", l.amplitude)?;
+        let r = l.ratio.unwrap_or(-1.0);
+        finite("loading.ratio", r)?;
+        let ratio = LoadRatio::new(r).ok_or_else(|| {
+            CaseError(format!(
+                "key 'loading.ratio' = {r}: must be < 1 (R = 1 is no cycle; compression-compression cycles are not supported)"
+            ))
+        })?;
+        positive("loading.frequency", l.frequency)?;
+
+        let s = &f.solver;
+        let mut jump_params = JumpParams::default();
+        if let Some(t) = s.damage_tolerance {
+            jump_params.damage_tolerance = in_open_unit("solver.damage_tolerance", t)?;
+        }
+        if let Some(t) = s.rate_tolerance {
+            jump_params.rate_tolerance = positive("solver.rate_tolerance", t)?;
+        }
+        let time_step = s.time_step.map(|v| positive("solver.time_step", v)).transpose()?;
+        let damping = match s.damping {
+            Some(c) => {
+                finite("solver.damping", c)?;
+                if c < 0.0 {
+                    return Err(CaseError(format!("key 'solver.damping' = {c}: must be >= 0")));
+                }
+                Some(c)
+            }
+            None => None,
+        };
+
+        let st = &f.stop;
+        if st.max_cycles < 1 {
+            return Err(CaseError(format!("key 'stop.max_cycles' = {}: must be >= 1", st.max_cycles)));
+        }
+        let stiffness_ratio =
+            st.stiffness_ratio.map(|v| in_open_unit("stop.stiffness_ratio", v)).transpose()?;
+        let crack_length = st.crack_length.map(|v| positive("stop.crack_length", v)).transpose()?;
+
+        let o = f.output.clone().unwrap_or_default();
+        let every = o.every.unwrap_or(1);
+        if every < 1 {
+            return Err(CaseError(format!("key 'output.every' = {every}: must be >= 1")));
+        }
+
+        Ok(Case {
+            geometry: Geometry {
+                width: g.width,
+                height: g.height,
+                diameter: g.diameter,
+                thickness,
+                crack_half_length,
+            },
+            material: Elastic { young: m.young, poisson: m.poisson },
+            density,
+            damage: L2r { alpha: d.alpha, beta: d.beta, c: d.c },
+            paris,
+            loading: Loading { control: l.control, amplitude: l.amplitude, ratio, frequency: l.frequency },
+            solver: Solver { kind: s.kind, jump: s.jump, jump_params, time_step, damping },
+            stop: Stop { max_cycles: st.max_cycles as u64, stiffness_ratio, crack_length },
+            output: Output { every: every as u64, vtk: o.vtk.unwrap_or(false), plots: o.plots.unwrap_or(false) },
+        })
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(CaseError(format!("key '{key}' = {v}: must be a finite number")))
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, CaseError> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CaseError(format!("key '{key}' = {v}: must be > 0")))
+    }
+}
+
+fn in_open_unit(key: &str, v: f64) -> Result<f64, CaseError> {
+    finite(key, v)?;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(CaseError(format!("key '{key}' = {v}: must lie in (0, 1)")))
+    }
+}
+
+/// Turns a TOML or serde error into one line naming the key.
+fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
+    let msg = e.message().trim().replace('\n', " ");
+    let Some(span) = e.span() else {
+        return CaseError(format!("case file: {msg}"));
+    };
+    let line_no = text[..span.start.min(text.len())].matches('\n').count() + 1;
+    let table = enclosing_table(text, span.start);
+    let field = |prefix: &str| -> Option<String> {
+        let start = msg.find(prefix)? + prefix.len();
+        let rest = &msg[start..];
+        Some(rest[..rest.find('`')?].to_string())
+    };
+    let join = |t: &str, k: &str| if t.is_empty() { k.to_string() } else { format!("{t}.{k}") };
+    if let Some(key) = field("unknown field `") {
+        let expected = msg.split_once(", expected").map(|(_, e)| e.replace('`', "")).unwrap_or_default();
+        let expected = expected.trim().trim_start_matches("one of").trim().to_string();
+        let key = join(&table, &key);
+        return CaseError(format!("line {line_no}: unknown key '{key}' (expected {expected})"));
+    }
+    if let Some(key) = field("missing field `") {
+        // The span covers the table that lacks the key.
+        let key = join(&table_at_span(text, span.start).unwrap_or(table), &key);
+        return CaseError(format!("missing key '{key}': it is required"));
+    }
+    if let Some(key) = key_on_line(text, span.start) {
+        let key = join(&table, &key);
+        let msg = msg.replace('`', "'");
+        return CaseError(format!("line {line_no}: key '{key}': {msg}"));
+    }
+    CaseError(format!("TOML syntax error at line {line_no}: {msg}"))
+}
+
+/// The `[table]` header in force at byte `pos`.
+fn enclosing_table(text: &str, pos: usize) -> String {
+    let mut table = String::new();
+    for line in text[..pos.min(text.len())].lines() {
+        let l = line.trim();
+        if l.starts_with('[') && l.contains(']') {
+            table = l.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_string();
+        }
+    }
+    table
+}
+
+/// When the span starts at a `[table]` header, that table.
+fn table_at_span(text: &str, pos: usize) -> Option<String> {
+    let rest = text.get(pos..)?.trim_start();
+    if rest.starts_with('[') {
+        let line = rest.lines().next()?;
+        return Some(line.trim_start_matches('[').split(']').next()?.trim().to_string());
+    }
+    if pos == 0 {
+        return Some(String::new());
+    }
+    None
+}
+
+/// The key of a `key = value` line containing byte `pos`.
+fn key_on_line(text: &str, pos: usize) -> Option<String> {
+    let start = text[..pos.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?;
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim();
+    (!key.is_empty() && !key.starts_with('[')).then(|| key.to_string())
+}

@@ -1,0 +1,225 @@
+//! The contact law (SPEC §1): kinematics, forces, energy and stiffness of one
+//! contact between discs `i` and `j`.
+//!
+//! With the unit normal `n` from i to j and tangent `t = (-n_y, n_x)`:
+//! `dn = (u_j - u_i)·n`, `dt = (u_j - u_i)·t - r (θ_i + θ_j)`.
+//! The potential is `½ kn (1-D) dn² + ½ kt (1-D) dt²`; the normal force is
+//! `N = kn (1-D) dn` (tension positive) and the shear force `T = kt (1-D) dt`.
+//! Both are linear in the six DOF `q = (ux_i, uy_i, θ_i, ux_j, uy_j, θ_j)`:
+//! `dn = Bn·q`, `dt = Bt·q`, so the gradient of the potential is
+//! `N Bn + T Bt` and its Hessian `(1-D)(kn Bn Bnᵀ + kt Bt Btᵀ)`.
+
+use crate::material::Springs;
+
+/// Six DOF of a contact: `(ux_i, uy_i, θ_i, ux_j, uy_j, θ_j)`, m and rad.
+pub type ContactDofs = [f64; 6];
+
+/// Geometry of one contact: its unit normal (i→j) and the disc radius, m.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ContactFrame {
+    /// Unit normal from i to j.
+    pub n: [f64; 2],
+    /// Disc radius r, m.
+    pub radius: f64,
+}
+
+impl ContactFrame {
+    /// Tangent `t = (-n_y, n_x)`.
+    #[inline]
+    pub fn tangent(&self) -> [f64; 2] {
+        [-self.n[1], self.n[0]]
+    }
+
+    /// `Bn` with `dn = Bn·q`.
+    #[inline]
+    pub fn b_normal(&self) -> ContactDofs {
+        let [nx, ny] = self.n;
+        [-nx, -ny, 0.0, nx, ny, 0.0]
+    }
+
+    /// `Bt` with `dt = Bt·q`.
+    #[inline]
+    pub fn b_tangent(&self) -> ContactDofs {
+        let [tx, ty] = self.tangent();
+        let r = self.radius;
+        [-tx, -ty, -r, tx, ty, -r]
+    }
+
+    /// Relative displacements `(dn, dt)`, m.
+    #[inline]
+    pub fn relative_displacement(&self, q: &ContactDofs) -> (f64, f64) {
+        let [nx, ny] = self.n;
+        let (dx, dy) = (q[3] - q[0], q[4] - q[1]);
+        let dn = dx * nx + dy * ny;
+        let dt = -dx * ny + dy * nx - self.radius * (q[2] + q[5]);
+        (dn, dt)
+    }
+}
+
+/// The linear spring law of a contact with damage `D`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Undamaged springs.
+    pub springs: Springs,
+}
+
+impl ContactLaw {
+    /// Normal and shear force `(N, T)`, N: `N = kn (1-D) dn`, `T = kt (1-D) dt`.
+    #[inline]
+    pub fn forces(&self, damage: f64, dn: f64, dt: f64) -> (f64, f64) {
+        let s = 1.0 - damage;
+        (s * self.springs.kn * dn, s * self.springs.kt * dt)
+    }
+
+    /// Potential energy `½ kn (1-D) dn² + ½ kt (1-D) dt²`, J.
+    #[inline]
+    pub fn energy(&self, damage: f64, dn: f64, dt: f64) -> f64 {
+        0.5 * (1.0 - damage) * (self.springs.kn * dn * dn + self.springs.kt * dt * dt)
+    }
+
+    /// Gradient of the potential with respect to `q`, `N Bn + T Bt`
+    /// (N and N·m). The forces the contact exerts on its discs are its negative.
+    #[inline]
+    pub fn gradient(&self, frame: &ContactFrame, damage: f64, q: &ContactDofs) -> ContactDofs {
+        let (dn, dt) = frame.relative_displacement(q);
+        let (n, t) = self.forces(damage, dn, dt);
+        let (bn, bt) = (frame.b_normal(), frame.b_tangent());
+        std::array::from_fn(|a| n * bn[a] + t * bt[a])
+    }
+
+    /// Hessian of the potential, `(1-D)(kn Bn Bnᵀ + kt Bt Btᵀ)`, N/m (row-major 6×6).
+    #[inline]
+    pub fn stiffness(&self, frame: &ContactFrame, damage: f64) -> [[f64; 6]; 6] {
+        let s = 1.0 - damage;
+        let (kn, kt) = (s * self.springs.kn, s * self.springs.kt);
+        let (bn, bt) = (frame.b_normal(), frame.b_tangent());
+        std::array::from_fn(|a| std::array::from_fn(|b| kn * bn[a] * bn[b] + kt * bt[a] * bt[b]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn sample() -> (ContactLaw, ContactFrame, ContactDofs) {
+        let law = ContactLaw { springs: Springs { kn: 5.2e7, kt: 1.3e7 } };
+        let a = 0.7_f64;
+        let frame = ContactFrame { n: [a.cos(), a.sin()], radius: 0.001 };
+        let q = [1.1e-6, -0.4e-6, 2.0e-4, -0.3e-6, 0.9e-6, -1.5e-4];
+        (law, frame, q)
+    }
+
+    #[test]
+    fn hand_derived_relative_displacement() {
+        // Horizontal contact, j moved right by 1 um and up by 2 um, θ_i = θ_j = 1e-3:
+        // dn = 1e-6, dt = 2e-6 - r (2e-3) = 2e-6 - 2e-6 = 0 for r = 1 mm.
+        let f = ContactFrame { n: [1.0, 0.0], radius: 1e-3 };
+        let (dn, dt) = f.relative_displacement(&[0.0, 0.0, 1e-3, 1e-6, 2e-6, 1e-3]);
+        assert_relative_eq!(dn, 1e-6, max_relative = 1e-12);
+        assert!(dt.abs() < 1e-18);
+    }
+
+    #[test]
+    fn forces_are_minus_gradient_of_potential() {
+        let (law, frame, q) = sample();
+        let damage = 0.3;
+        let g = law.gradient(&frame, damage, &q);
+        let energy = |q: &ContactDofs| {
+            let (dn, dt) = frame.relative_displacement(q);
+            law.energy(damage, dn, dt)
+        };
+        for a in 0..6 {
+            let h = if a == 2 || a == 5 { 1e-7 } else { 1e-10 };
+            let (mut qp, mut qm) = (q, q);
+            qp[a] += h;
+            qm[a] -= h;
+            let fd = (energy(&qp) - energy(&qm)) / (2.0 * h);
+            assert_relative_eq!(g[a], fd, max_relative = 1e-6, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn stiffness_is_derivative_of_gradient() {
+        let (law, frame, q) = sample();
+        let k = law.stiffness(&frame, 0.2);
+        for b in 0..6 {
+            let h = if b == 2 || b == 5 { 1e-6 } else { 1e-9 };
+            let (mut qp, mut qm) = (q, q);
+            qp[b] += h;
+            qm[b] -= h;
+            let (gp, gm) = (law.gradient(&frame, 0.2, &qp), law.gradient(&frame, 0.2, &qm));
+            for a in 0..6 {
+                let fd = (gp[a] - gm[a]) / (2.0 * h);
+                assert_relative_eq!(k[a][b], fd, max_relative = 1e-6, epsilon = 1e-3);
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_motion_is_free() {
+        // Translation and rigid rotation (u = ω × x, θ = ω) produce no force.
+        let (law, frame, _) = sample();
+        let w = 1e-4;
+        let d = 2.0 * frame.radius;
+        let [nx, ny] = frame.n;
+        // i at the origin, j at d n: u_j = ω (-y_j, x_j).
+        let q = [3e-6, -2e-6, w, 3e-6 - w * d * ny, -2e-6 + w * d * nx, w];
+        let (dn, dt) = frame.relative_displacement(&q);
+        assert!(dn.abs() < 1e-18 && dt.abs() < 1e-18);
+        assert_eq!(law.energy(0.0, 0.0, 0.0), 0.0);
+    }
+}
+
+/// Displacements and forces of every contact for one displacement field.
+#[derive(Clone, Debug, Default)]
+pub struct ContactField {
+    /// Normal relative displacement dn, m.
+    pub dn: Vec<f64>,
+    /// Tangential relative displacement dt, m.
+    pub dt: Vec<f64>,
+    /// Normal force N (tension positive), N.
+    pub normal: Vec<f64>,
+    /// Shear force T, N.
+    pub shear: Vec<f64>,
+}
+
+impl ContactField {
+    /// Evaluates the contact law on the full displacement vector `u`
+    /// (3 DOF per particle: ux, uy, θ). `stiffness_factor[c]` is `1 - D`
+    /// (0 for a broken contact).
+    pub fn evaluate(
+        lattice: &crate::lattice::Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        u: &[f64],
+    ) -> Self {
+        let nc = lattice.contacts.len();
+        let mut out = Self {
+            dn: Vec::with_capacity(nc),
+            dt: Vec::with_capacity(nc),
+            normal: Vec::with_capacity(nc),
+            shear: Vec::with_capacity(nc),
+        };
+        let r = lattice.radius();
+        let cs = &lattice.contacts;
+        for c in 0..nc {
+            let frame = ContactFrame { n: [cs.nx[c], cs.ny[c]], radius: r };
+            let q = gather(u, cs.i[c].idx(), cs.j[c].idx());
+            let (dn, dt) = frame.relative_displacement(&q);
+            let (n, t) = law.forces(1.0 - stiffness_factor[c], dn, dt);
+            out.dn.push(dn);
+            out.dt.push(dt);
+            out.normal.push(n);
+            out.shear.push(t);
+        }
+        out
+    }
+}
+
+/// The six DOF of the contact between particles `i` and `j` from the full
+/// displacement vector (3 per particle).
+#[inline]
+pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
+    [u[3 * i], u[3 * i + 1], u[3 * i + 2], u[3 * j], u[3 * j + 1], u[3 * j + 2]]
+}

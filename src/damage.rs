@@ -1,0 +1,141 @@
+//! Bodin's L2R fatigue damage law, local version (SPEC §3, article eqs. 3-4).
+//!
+//! `dD = C D^α ε̄^β <dε̄>+` with α < 1 is integrated exactly in the variable
+//! `Y = D^(1-α)/(1-α)`: `dY = C ε̄^β <dε̄>+`, so a monotonic rise of ε̄ from
+//! `a` to `b` adds `C (b^(β+1) - a^(β+1))/(β+1)`, and
+//! `D = ((1-α) Y)^(1/(1-α))`, capped at 1.
+
+/// Parameters of the L2R law.
+#[derive(Copy, Clone, Debug, PartialEq, serde::Serialize)]
+pub struct L2r {
+    /// Exponent α of `f(D) = C D^α`, < 1 (negative for the article: -2.25).
+    pub alpha: f64,
+    /// Exponent β of the equivalent strain, > -1.
+    pub beta: f64,
+    /// Coefficient C (the article's C, also written γ).
+    pub c: f64,
+}
+
+impl L2r {
+    /// `D = ((1-α) Y)^(1/(1-α))`, capped at 1.
+    #[inline]
+    pub fn damage(&self, y: f64) -> f64 {
+        if y <= 0.0 {
+            return 0.0;
+        }
+        let e = 1.0 - self.alpha;
+        (e * y).powf(1.0 / e).min(1.0)
+    }
+
+    /// `Y = D^(1-α)/(1-α)`.
+    #[inline]
+    pub fn y_of_damage(&self, damage: f64) -> f64 {
+        let e = 1.0 - self.alpha;
+        damage.max(0.0).powf(e) / e
+    }
+
+    /// `Y` at which `D` reaches 1: `1/(1-α)`.
+    #[inline]
+    pub fn y_at_failure(&self) -> f64 {
+        1.0 / (1.0 - self.alpha)
+    }
+
+    /// `ΔY` of a monotonic rise of ε̄ from `a` to `b` (0 when `b ≤ a`).
+    #[inline]
+    pub fn rise(&self, a: f64, b: f64) -> f64 {
+        if b <= a {
+            return 0.0;
+        }
+        let p = self.beta + 1.0;
+        self.c * (b.powf(p) - a.max(0.0).powf(p)) / p
+    }
+
+    /// `ΔY` of one load cycle from `λ = R` to `λ = 1` and back, for a contact
+    /// whose equivalent strain is `ε̄⁺` at the peak and `ε̄⁻` per unit of
+    /// negative load (SPEC §3):
+    /// - `0 ≤ R < 1`: `C/(β+1) ε̄⁺^(β+1) (1 - R^(β+1))`
+    /// - `R < 0`: `C/(β+1) (ε̄⁺^(β+1) + (|R| ε̄⁻)^(β+1))`
+    #[inline]
+    pub fn cycle_increment(&self, plus: f64, minus: f64, ratio: LoadRatio) -> f64 {
+        let r = ratio.value();
+        if r >= 0.0 {
+            self.rise(r * plus, plus)
+        } else {
+            self.rise(0.0, plus) + self.rise(0.0, -r * minus)
+        }
+    }
+}
+
+/// Load ratio `R = λ_min / λ_max`, < 1.
+#[derive(Copy, Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LoadRatio(f64);
+
+impl LoadRatio {
+    /// `R`, which must be finite and < 1 (R = 1 is no cycle; R ≥ 1 would be
+    /// compression-compression, not supported).
+    pub fn new(r: f64) -> Option<Self> {
+        (r.is_finite() && r < 1.0).then_some(Self(r))
+    }
+
+    /// The value of R.
+    pub fn value(self) -> f64 {
+        self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const ARTICLE: L2r = L2r { alpha: -2.25, beta: 4.0, c: 5e16 };
+
+    #[test]
+    fn y_and_damage_are_inverse() {
+        for d in [0.0, 1e-6, 0.1, 0.5, 0.99, 1.0] {
+            assert_relative_eq!(ARTICLE.damage(ARTICLE.y_of_damage(d)), d, epsilon = 1e-14);
+        }
+        assert_eq!(ARTICLE.damage(10.0), 1.0);
+        assert_relative_eq!(ARTICLE.y_at_failure(), 1.0 / 3.25);
+    }
+
+    #[test]
+    fn one_cycle_hand_derived() {
+        // ε̄⁺ = 1.25e-4, R = -1, ε̄⁻ = 0: ΔY = 5e16 (1.25e-4)^5 / 5 = 3.0517578125e-4,
+        // D after one cycle = (3.25 ΔY)^(1/3.25).
+        let dy = ARTICLE.cycle_increment(1.25e-4, 0.0, LoadRatio::new(-1.0).unwrap());
+        assert_relative_eq!(dy, 3.0517578125e-4, max_relative = 1e-13);
+        assert_relative_eq!(ARTICLE.damage(dy), (3.25f64 * 3.0517578125e-4).powf(1.0 / 3.25), max_relative = 1e-13);
+        // R = 0.5: factor 1 - 0.5^5 = 0.96875.
+        let dy5 = ARTICLE.cycle_increment(1.25e-4, 7e-5, LoadRatio::new(0.5).unwrap());
+        assert_relative_eq!(dy5, 3.0517578125e-4 * 0.96875, max_relative = 1e-13);
+        // R = -0.5 with ε̄⁻ = 1e-4: adds C (0.5e-4)^5 / 5 = 1e16 * 3.125e-22.
+        let dyn_ = ARTICLE.cycle_increment(1.25e-4, 1e-4, LoadRatio::new(-0.5).unwrap());
+        assert_relative_eq!(dyn_, 3.0517578125e-4 + 3.125e-6, max_relative = 1e-13);
+    }
+
+    #[test]
+    fn exact_integration_matches_the_rate_law() {
+        // Integrate dD = C D^α ε̄^β dε̄ with 2e5 explicit Euler steps from D = 0.05
+        // over a rise 0 -> 1e-4 (D ends near 0.063) and compare with the exact Y
+        // increment; Euler's first-order error is ~1/steps = 5e-6.
+        let law = L2r { alpha: -2.25, beta: 4.0, c: 1e16 };
+        let d0 = 0.05;
+        let (mut d, steps) = (d0, 200_000);
+        let h = 1e-4 / steps as f64;
+        for s in 0..steps {
+            let e = (s as f64 + 0.5) * h;
+            d += law.c * d.powf(law.alpha) * e.powf(law.beta) * h;
+        }
+        let exact = law.damage(law.y_of_damage(d0) + law.rise(0.0, 1e-4));
+        assert!(exact > 0.06 && exact < 0.07);
+        assert_relative_eq!(d, exact, max_relative = 1e-5);
+    }
+
+    #[test]
+    fn ratio_must_be_below_one() {
+        assert!(LoadRatio::new(1.0).is_none());
+        assert!(LoadRatio::new(f64::NAN).is_none());
+        assert!(LoadRatio::new(0.99).is_some());
+    }
+}

@@ -1,0 +1,119 @@
+//! The `demfat` command line: a thin layer that maps the library's results
+//! to files, messages and exit codes.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use clap::{Parser, Subcommand};
+use demfat::case::Case;
+use demfat::runner::{run_case, Failure, RunOptions};
+
+#[derive(Parser)]
+#[command(name = "demfat", version, about = "Discrete element simulation of fatigue damage and fatigue crack growth")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case: writes DIR/history.csv and DIR/summary.json.
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress line.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a case file without running it.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+    },
+    /// Run the validation suite and print measured against theory.
+    Validate {
+        /// Include the fine lattices and long runs.
+        #[arg(long)]
+        full: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { case, out, quiet } => run(&case, &out, quiet),
+        Command::Check { case } => match Case::from_file(&case) {
+            Ok(_) => {
+                println!("{}: ok", case.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => input_error(&case, &e.to_string()),
+        },
+        Command::Validate { full } => {
+            let checks = demfat::validate::run_suite(full, &mut std::io::stdout());
+            if checks.iter().all(|c| c.passed) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+fn input_error(path: &std::path::Path, msg: &str) -> ExitCode {
+    eprintln!("error: {}: {}", path.display(), msg);
+    ExitCode::from(2)
+}
+
+fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
+    let case = match Case::from_file(path) {
+        Ok(c) => c,
+        Err(e) => return input_error(path, &e.to_string()),
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // A second Ctrl-C while stopping falls through to the default handler's exit.
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let opts = RunOptions { out: Some(out), progress, interrupt: &interrupt };
+    match run_case(&case, &opts) {
+        Ok((_, result)) => {
+            if !quiet {
+                let life = result
+                    .cycles_to_stiffness(case.stop.stiffness_ratio.unwrap_or(demfat::runner::DEFAULT_LIFE_RATIO));
+                println!(
+                    "{}: {} cycles, {} solves, {:.3} s, stop: {:?}, stiffness ratio {:.4}{}; wrote {}",
+                    path.display(),
+                    result.cycles(),
+                    result.solves,
+                    result.wall.as_secs_f64(),
+                    result.stop,
+                    result.history.last().map_or(1.0, |r| r.stiffness_ratio),
+                    life.map_or(String::new(), |n| format!(", life {n:.2} cycles")),
+                    out.display()
+                );
+            }
+            if interrupt.load(Ordering::SeqCst) {
+                ExitCode::from(130)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(Failure::Input(msg)) => input_error(path, &msg),
+        Err(e) => {
+            eprintln!("error: {}: {}", path.display(), e);
+            ExitCode::from(1)
+        }
+    }
+}

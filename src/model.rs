@@ -1,0 +1,105 @@
+//! The static model of a case (lattice, laws, boundary conditions) and the
+//! evaluation of one load peak: solve, contact forces, pair stresses,
+//! equivalent strains and the damage rate of every contact.
+
+use crate::boundary::DofMap;
+use crate::case::Case;
+use crate::contact::{ContactField, ContactLaw};
+use crate::damage::{L2r, LoadRatio};
+use crate::lattice::{Lattice, LatticeError};
+use crate::material::{Elastic, Springs};
+use crate::pairs::{ContactStrains, PairField, PairGeometry};
+use crate::solver::quasi_static::{QuasiStatic, SolveError};
+use crate::state::DamageState;
+
+/// Everything that does not change during a run.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The lattice.
+    pub lattice: Lattice,
+    /// Undamaged elastic constants E0, ν.
+    pub elastic: Elastic,
+    /// Thickness t, m.
+    pub thickness: f64,
+    /// Contact law.
+    pub law: ContactLaw,
+    /// Damage law.
+    pub l2r: L2r,
+    /// Load ratio R.
+    pub ratio: LoadRatio,
+    /// Pair geometry.
+    pub pair_geometry: PairGeometry,
+}
+
+/// The solved peak of one cycle.
+#[derive(Clone, Debug)]
+pub struct Peak {
+    /// Full displacement vector at the peak (3 DOF per particle), m and rad.
+    pub u: Vec<f64>,
+    /// Contact displacements and forces.
+    pub field: ContactField,
+    /// Pair strains and stresses.
+    pub pairs: PairField,
+    /// Contact equivalent strains ε̄⁺, ε̄⁻.
+    pub strains: ContactStrains,
+    /// Reaction force (N, imposed strain) or platen displacement (m, imposed stress).
+    pub response: f64,
+    /// Damage rate `dY/dN` of every contact for one cycle at this state.
+    pub rates: Vec<f64>,
+}
+
+impl Model {
+    /// Builds the model of a case: lattice and laws. Contacts crossing the
+    /// initial crack start broken (see [`Model::initial_state`]).
+    pub fn from_case(case: &Case) -> Result<Self, LatticeError> {
+        let lattice = Lattice::rectangle(&case.geometry.plate())?;
+        let thickness = case.geometry.thickness;
+        let law = ContactLaw { springs: Springs::from_elastic(case.material, thickness) };
+        Ok(Self {
+            pair_geometry: PairGeometry::new(&lattice),
+            lattice,
+            elastic: case.material,
+            thickness,
+            law,
+            l2r: case.damage,
+            ratio: case.loading.ratio,
+        })
+    }
+
+    /// The boundary conditions of a case's loading.
+    pub fn dofs(&self, case: &Case) -> DofMap {
+        DofMap::new(&self.lattice, case.loading.control, case.loading.amplitude, self.thickness)
+    }
+
+    /// The undamaged state.
+    pub fn initial_state(&self) -> DamageState {
+        DamageState::undamaged(self.lattice.contacts.len())
+    }
+
+    /// Solves the peak for `state` and evaluates everything the damage law
+    /// and the outputs need.
+    pub fn evaluate(&self, solver: &mut QuasiStatic, state: &DamageState) -> Result<Peak, SolveError> {
+        let factors = state.stiffness_factors();
+        let u = solver.solve(&self.lattice, &self.law, &factors)?;
+        let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
+        let pairs = PairField::evaluate(
+            &self.lattice,
+            &self.pair_geometry,
+            self.elastic,
+            self.thickness,
+            &state.damage,
+            &state.broken,
+            &field,
+        );
+        let strains = ContactStrains::average(&self.lattice, &pairs, self.elastic.young);
+        let rates = strains
+            .plus
+            .iter()
+            .zip(&strains.minus)
+            .zip(&state.broken)
+            .map(|((p, m), b)| if *b { 0.0 } else { self.l2r.cycle_increment(*p, *m, self.ratio) })
+            .collect();
+        let response = solver.dofs().response(&self.lattice, &u, &field);
+        Ok(Peak { u, field, pairs, strains, response, rates })
+    }
+}

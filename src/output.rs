@@ -1,0 +1,132 @@
+//! Outputs of a run, as observers fed by the driver: `history.csv` and
+//! `summary.json` (SPEC §8). The physics never touches files.
+//!
+//! `history.csv` columns and units: `cycle` (cycles), `stiffness_ratio` (-),
+//! `damage_mean` (-), `damage_max` (-), `crack_length` (m), `broken` (contacts), `failed` (intact contacts at D = 1),
+//! `solves` (count), `jump` (cycles of the step that led to the row), then
+//! `reaction_n` (N, imposed strain) or `platen_displacement_m` (m, imposed stress).
+//! Each row is flushed as it is written, so an interrupted run loses nothing.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use crate::boundary::Control;
+use crate::cycle::{HistoryRow, Observer};
+use crate::model::{Model, Peak};
+use crate::state::DamageState;
+
+/// Column names of `history.csv` with their units.
+pub fn history_columns(control: Control) -> Vec<(&'static str, &'static str)> {
+    let mut cols = vec![
+        ("cycle", "cycles"),
+        ("stiffness_ratio", "-"),
+        ("damage_mean", "-"),
+        ("damage_max", "-"),
+        ("crack_length", "m"),
+        ("broken", "contacts"),
+        ("failed", "contacts"),
+        ("solves", "count"),
+        ("jump", "cycles"),
+    ];
+    cols.push(match control {
+        Control::Strain => ("reaction_n", "N"),
+        Control::Stress => ("platen_displacement_m", "m"),
+    });
+    cols
+}
+
+/// Writes `history.csv`, a row at most every `every` cycles and always the
+/// undamaged one; [`HistoryCsv::finish`] adds the last row if it was skipped.
+pub struct HistoryCsv {
+    writer: csv::Writer<BufWriter<File>>,
+    every: u64,
+    last_written: Option<u64>,
+    pending: Option<HistoryRow>,
+}
+
+impl HistoryCsv {
+    /// Creates `path` and writes the header.
+    pub fn create(path: &Path, control: Control, every: u64) -> std::io::Result<Self> {
+        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
+        writer.write_record(history_columns(control).iter().map(|(n, _)| *n))?;
+        writer.flush()?;
+        Ok(Self { writer, every, last_written: None, pending: None })
+    }
+
+    fn write(&mut self, r: &HistoryRow) -> std::io::Result<()> {
+        self.writer.write_record([
+            r.cycle.to_string(),
+            r.stiffness_ratio.to_string(),
+            r.damage_mean.to_string(),
+            r.damage_max.to_string(),
+            r.crack_length.to_string(),
+            r.broken.to_string(),
+            r.failed.to_string(),
+            r.solves.to_string(),
+            r.jump.to_string(),
+            r.response.to_string(),
+        ])?;
+        self.writer.flush()?;
+        self.last_written = Some(r.cycle);
+        Ok(())
+    }
+
+    /// Writes the last row if the cadence skipped it.
+    pub fn finish(&mut self) -> std::io::Result<()> {
+        if let Some(r) = self.pending.take() {
+            self.write(&r)?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for HistoryCsv {
+    fn record(&mut self, row: &HistoryRow, _: &Model, _: &DamageState, _: &Peak) -> std::io::Result<()> {
+        let due = self.last_written.is_none_or(|last| row.cycle >= last + self.every);
+        if due {
+            self.pending = None;
+            self.write(row)
+        } else {
+            self.pending = Some(*row);
+            Ok(())
+        }
+    }
+}
+
+/// A one-line progress display on a terminal (stderr), at most every 0.2 s.
+pub struct Progress {
+    last: Option<std::time::Instant>,
+    max_cycles: u64,
+}
+
+impl Progress {
+    /// Progress towards `max_cycles`.
+    pub fn new(max_cycles: u64) -> Self {
+        Self { last: None, max_cycles }
+    }
+
+    /// Ends the progress line.
+    pub fn finish(&self) {
+        if self.last.is_some() {
+            eprintln!();
+        }
+    }
+}
+
+impl Observer for Progress {
+    fn record(&mut self, row: &HistoryRow, _: &Model, _: &DamageState, _: &Peak) -> std::io::Result<()> {
+        let now = std::time::Instant::now();
+        if self.last.is_none_or(|t| now.duration_since(t).as_secs_f64() > 0.2) {
+            self.last = Some(now);
+            let mut err = std::io::stderr().lock();
+            write!(
+                err,
+                "\rcycle {:>9} / {}  stiffness {:.4}  damage max {:.4}  solves {}   ",
+                row.cycle, self.max_cycles, row.stiffness_ratio, row.damage_max, row.solves
+            )?;
+            err.flush()?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,197 @@
+//! Stress and strain of contact pairs (SPEC §2, article eqs. 7-11) and their
+//! average on contacts.
+//!
+//! A pair is an apex `k` and two contacts `k-i`, `k-j` of one lattice
+//! triangle. Its strain solves `Δu_b = d (ε + ω) n_b` for the two contacts'
+//! relative displacement vectors `Δu_b = dn n_b + dt t_b` (exact for affine
+//! fields). Its stress is the traction the two contacts carry across a cut of
+//! length `d` through them (n points from the cut to the apex):
+//! `σ_nn = -Σ f_b·n / (d t)`, `σ_nt = -Σ f_b·t / (d t)` with `f_b` the force
+//! of contact b on the apex, and `σ_tt = E/(1-ν) tr ε - σ_nn` with
+//! `E = E0 (1 - D_pair)`, `D_pair` the mean damage of the two contacts.
+
+use crate::contact::ContactField;
+use crate::ids::ContactId;
+use crate::lattice::Lattice;
+use crate::material::Elastic;
+use crate::tensor::Sym2;
+
+/// Fixed geometry of every pair, computed once per lattice.
+#[derive(Clone, Debug)]
+pub struct PairGeometry {
+    /// Inverse of the matrix whose columns are the two contacts' unit
+    /// normals, divided by d: `G = [Δu_1 Δu_2] · inv`.
+    inv: Vec<[[f64; 2]; 2]>,
+    /// Unit normal of the cut, pointing to the apex.
+    cut_normal: Vec<[f64; 2]>,
+    /// +1 when the apex is the contact's `i` (the force on the apex is
+    /// `N n + T t`), -1 when it is `j`.
+    apex_sign: Vec<[f64; 2]>,
+}
+
+impl PairGeometry {
+    /// Geometry of all pairs of `lattice`.
+    pub fn new(lattice: &Lattice) -> Self {
+        let d = lattice.diameter;
+        let pairs = &lattice.pairs;
+        let cs = &lattice.contacts;
+        let p = &lattice.particles;
+        let mut out = Self {
+            inv: Vec::with_capacity(pairs.len()),
+            cut_normal: Vec::with_capacity(pairs.len()),
+            apex_sign: Vec::with_capacity(pairs.len()),
+        };
+        for (k, [c1, c2]) in pairs.apex.iter().zip(&pairs.contacts) {
+            let (n1, n2) = (cs.normal(*c1), cs.normal(*c2));
+            let det = n1[0] * n2[1] - n2[0] * n1[1];
+            out.inv.push([
+                [n2[1] / (det * d), -n2[0] / (det * d)],
+                [-n1[1] / (det * d), n1[0] / (det * d)],
+            ]);
+            let (m1, m2) = (lattice.midpoint(*c1), lattice.midpoint(*c2));
+            let len = ((m2[0] - m1[0]).powi(2) + (m2[1] - m1[1]).powi(2)).sqrt();
+            let t = [(m2[0] - m1[0]) / len, (m2[1] - m1[1]) / len];
+            let mut n = [-t[1], t[0]];
+            let to_apex = [p.x[k.idx()] - m1[0], p.y[k.idx()] - m1[1]];
+            if n[0] * to_apex[0] + n[1] * to_apex[1] < 0.0 {
+                n = [-n[0], -n[1]];
+            }
+            out.cut_normal.push(n);
+            let sign = |c: ContactId| if cs.i[c.idx()] == *k { 1.0 } else { -1.0 };
+            out.apex_sign.push([sign(*c1), sign(*c2)]);
+        }
+        out
+    }
+}
+
+/// Strain and stress of every pair for one solved state.
+#[derive(Clone, Debug, Default)]
+pub struct PairField {
+    /// Symmetric strain ε of each pair.
+    pub strain: Vec<Sym2>,
+    /// Stress of each pair, Pa.
+    pub stress: Vec<Sym2>,
+    /// Mean damage of the pair's two contacts.
+    pub damage: Vec<f64>,
+    /// False when one of the pair's contacts is broken.
+    pub exists: Vec<bool>,
+}
+
+impl PairField {
+    /// Pair strains and stresses from the contact field of a solution.
+    /// `thickness` in m, `elastic` the undamaged constants (E0, ν).
+    pub fn evaluate(
+        lattice: &Lattice,
+        geometry: &PairGeometry,
+        elastic: Elastic,
+        thickness: f64,
+        damage: &[f64],
+        broken: &[bool],
+        field: &ContactField,
+    ) -> Self {
+        let np = lattice.pairs.len();
+        let d = lattice.diameter;
+        let cs = &lattice.contacts;
+        let mut out = Self {
+            strain: Vec::with_capacity(np),
+            stress: Vec::with_capacity(np),
+            damage: Vec::with_capacity(np),
+            exists: Vec::with_capacity(np),
+        };
+        let bulk = elastic.young / (1.0 - elastic.poisson);
+        for (p, pair) in lattice.pairs.contacts.iter().enumerate() {
+            let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
+            let mut du = [[0.0; 2]; 2];
+            let mut force = [0.0; 2];
+            for (b, c) in pair.iter().enumerate() {
+                let c = c.idx();
+                let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
+                du[b] = [field.dn[c] * n[0] + field.dt[c] * t[0], field.dn[c] * n[1] + field.dt[c] * t[1]];
+                let s = geometry.apex_sign[p][b];
+                force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
+                force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
+            }
+            // G = [du1 du2] inv, strain = sym(G).
+            let inv = geometry.inv[p];
+            let g = |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
+            let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
+            let n = geometry.cut_normal[p];
+            let t = [-n[1], n[0]];
+            let area = d * thickness;
+            let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
+            let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
+            let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
+            let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
+            out.strain.push(strain);
+            out.stress.push(Sym2::from_frame(n, t, s_nn, s_tt, s_nt));
+            out.damage.push(d_pair);
+            out.exists.push(exists);
+        }
+        out
+    }
+
+    /// Equivalent strains of pair `p` (eq. 11) at the peak (`ε̄⁺`, from the
+    /// positive principal stresses) and at the opposite load (`ε̄⁻`, from the
+    /// positive parts of the negated principal stresses):
+    /// `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
+    pub fn equivalent_strains(&self, p: usize, young: f64) -> (f64, f64) {
+        let pr = self.stress[p].principal();
+        let modulus = young * (1.0 - self.damage[p]).max(MIN_STIFFNESS_FACTOR);
+        let plus = pr.first.max(0.0).hypot(pr.second.max(0.0)) / modulus;
+        let minus = (-pr.second).max(0.0).hypot((-pr.first).max(0.0)) / modulus;
+        (plus, minus)
+    }
+}
+
+/// Smallest `1 - D` used to divide by in the equivalent strain, so that a
+/// fully damaged pair gives a finite value.
+pub const MIN_STIFFNESS_FACTOR: f64 = 1e-9;
+
+/// Equivalent strains of every contact: the mean of `ε̄⁺` and `ε̄⁻` over the
+/// existing pairs that contain it (at most 4). Contacts with no existing
+/// pair get 0.
+#[derive(Clone, Debug, Default)]
+pub struct ContactStrains {
+    /// Peak-side equivalent strain ε̄⁺ of each contact.
+    pub plus: Vec<f64>,
+    /// Opposite-side equivalent strain ε̄⁻ of each contact.
+    pub minus: Vec<f64>,
+}
+
+impl ContactStrains {
+    /// Averages the pairs' equivalent strains on the contacts.
+    pub fn average(lattice: &Lattice, pairs: &PairField, young: f64) -> Self {
+        let pair_eq: Vec<(f64, f64)> = (0..pairs.stress.len())
+            .map(|p| if pairs.exists[p] { pairs.equivalent_strains(p, young) } else { (0.0, 0.0) })
+            .collect();
+        let nc = lattice.contacts.len();
+        let mut out = Self { plus: vec![0.0; nc], minus: vec![0.0; nc] };
+        for c in 0..nc {
+            let (mut sp, mut sm, mut n) = (0.0, 0.0, 0usize);
+            for p in lattice.pairs_of(ContactId::from_usize(c)) {
+                if pairs.exists[p.idx()] {
+                    sp += pair_eq[p.idx()].0;
+                    sm += pair_eq[p.idx()].1;
+                    n += 1;
+                }
+            }
+            if n > 0 {
+                out.plus[c] = sp / n as f64;
+                out.minus[c] = sm / n as f64;
+            }
+        }
+        out
+    }
+}
+
+/// Stress tensor of contact `c`: the mean of its existing pairs' stresses, Pa.
+pub fn contact_stress(lattice: &Lattice, pairs: &PairField, c: ContactId) -> Option<Sym2> {
+    let (mut sum, mut n) = (Sym2::default(), 0usize);
+    for p in lattice.pairs_of(c) {
+        if pairs.exists[p.idx()] {
+            sum = sum + pairs.stress[p.idx()];
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum * (1.0 / n as f64))
+}

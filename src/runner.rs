@@ -1,0 +1,129 @@
+//! Runs a case end to end: model, solver, driver, and the output files.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use serde_json::json;
+
+use crate::case::{Case, SolverKind};
+use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
+use crate::model::Model;
+use crate::output::{history_columns, HistoryCsv, Progress};
+use crate::solver::quasi_static::QuasiStatic;
+
+/// Why a case could not be run.
+#[derive(Debug, thiserror::Error)]
+pub enum Failure {
+    /// The case cannot be run as written (one line naming the key).
+    #[error("{0}")]
+    Input(String),
+    /// The run failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The output folder could not be written.
+    #[error("cannot write to the output folder: {0}")]
+    Output(#[from] std::io::Error),
+}
+
+/// The stiffness ratio at which the fatigue life is read when the case sets
+/// no `stop.stiffness_ratio` (the article's criterion, E/E0 = 0.5).
+pub const DEFAULT_LIFE_RATIO: f64 = 0.5;
+
+/// What a run needs besides the case.
+pub struct RunOptions<'a> {
+    /// Folder for `history.csv` and `summary.json` (none: in memory only).
+    pub out: Option<&'a Path>,
+    /// Show a progress line on the terminal.
+    pub progress: bool,
+    /// Set to stop the run after the current step.
+    pub interrupt: &'a AtomicBool,
+}
+
+/// The driver settings of a case.
+pub fn settings(case: &Case) -> RunSettings {
+    RunSettings {
+        jump: case.solver.jump,
+        jump_params: case.solver.jump_params,
+        max_cycles: case.stop.max_cycles,
+        stiffness_stop: case.stop.stiffness_ratio,
+    }
+}
+
+/// Runs `case`.
+pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
+    if case.solver.kind == SolverKind::Explicit {
+        return Err(Failure::Input(
+            "key 'solver.kind' = \"explicit\": the explicit dynamic mode is not available in this version; use \"quasistatic\"".into(),
+        ));
+    }
+    let model = Model::from_case(case).map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
+    let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
+    let mut history = match opts.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)?;
+            Some(HistoryCsv::create(&dir.join("history.csv"), case.loading.control, case.output.every)?)
+        }
+        None => None,
+    };
+    let mut progress = opts.progress.then(|| Progress::new(case.stop.max_cycles));
+    let mut observers: Vec<&mut dyn Observer> = Vec::new();
+    if let Some(h) = history.as_mut() {
+        observers.push(h);
+    }
+    if let Some(p) = progress.as_mut() {
+        observers.push(p);
+    }
+    let result = cycle::run(&model, &mut solver, &settings(case), &mut observers, opts.interrupt)?;
+    if let Some(p) = progress.as_ref() {
+        p.finish();
+    }
+    if let Some(h) = history.as_mut() {
+        h.finish()?;
+    }
+    if let Some(dir) = opts.out {
+        write_summary(&dir.join("summary.json"), case, &model, &solver, &result)?;
+    }
+    Ok((model, result))
+}
+
+fn write_summary(
+    path: &Path,
+    case: &Case,
+    model: &Model,
+    solver: &QuasiStatic,
+    result: &RunResult,
+) -> std::io::Result<()> {
+    let life_ratio = case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
+    let columns: serde_json::Map<String, serde_json::Value> =
+        history_columns(case.loading.control).into_iter().map(|(n, u)| (n.to_string(), json!(u))).collect();
+    let t = solver.timings;
+    let summary = json!({
+        "units": "SI (m, Pa, N, s)",
+        "case": case,
+        "lattice": {
+            "rows": model.lattice.rows(),
+            "particles": model.lattice.particles.len(),
+            "contacts": model.lattice.contacts.len(),
+            "pairs": model.lattice.pairs.len(),
+            "free_dofs": solver.size(),
+            "stiffness_nnz": solver.nnz(),
+            "factor_nnz": solver.factor_nnz(),
+        },
+        "stop_reason": result.stop,
+        "cycles": result.cycles(),
+        "solves": result.solves,
+        "life": {
+            "stiffness_ratio": life_ratio,
+            "cycles": result.cycles_to_stiffness(life_ratio),
+        },
+        "final_stiffness_ratio": result.history.last().map(|r| r.stiffness_ratio),
+        "wall_time_s": result.wall.as_secs_f64(),
+        "time_in_assembly_s": t.assembly.as_secs_f64(),
+        "time_in_factorisation_s": t.factorisation.as_secs_f64(),
+        "time_in_solve_s": t.solve.as_secs_f64(),
+        "history_columns": columns,
+    });
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(&summary)? + "\n")?;
+    std::fs::rename(tmp, path)
+}

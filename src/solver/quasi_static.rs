@@ -1,0 +1,270 @@
+//! Assembly of the stiffness `K(D)` into a fixed sparsity pattern and its
+//! sparse Cholesky factorisation (faer).
+//!
+//! The pattern (upper triangle, compressed columns) and its symbolic
+//! analysis with an AMD ordering are built once per topology; each solve
+//! refills the values and refactorises numerically into the same buffer.
+//! Broken contacts keep their slots with zero values, so the pattern and the
+//! symbolic factorisation never change.
+
+use std::time::{Duration, Instant};
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use crate::boundary::{DofMap, Slot};
+use crate::contact::{ContactFrame, ContactLaw};
+use crate::lattice::Lattice;
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The stiffness matrix is not positive definite: part of the lattice
+    /// lost every stiff path to the supports.
+    #[error("the stiffness matrix is singular (pivot {pivot} of {size}): part of the lattice has no stiff path to the supports")]
+    Singular {
+        /// Failing pivot.
+        pivot: usize,
+        /// Size of the system.
+        size: usize,
+    },
+    /// The symbolic analysis failed (out of memory).
+    #[error("sparse Cholesky analysis failed: {0}")]
+    Analysis(String),
+}
+
+/// Wall time spent in each phase, for benchmarks.
+#[derive(Copy, Clone, Debug, Default)]
+pub struct SolveTimings {
+    /// Assembly of K and the right-hand side.
+    pub assembly: Duration,
+    /// Numeric factorisation.
+    pub factorisation: Duration,
+    /// Triangular solves.
+    pub solve: Duration,
+}
+
+/// Position of an entry in the value array, or `SKIP`.
+const SKIP: u32 = u32::MAX;
+
+/// Quasi-static solver: fixed pattern, symbolic factorisation, reusable
+/// numeric buffers.
+pub struct QuasiStatic {
+    dofs: DofMap,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// For each contact, the value slot of each of its 36 local entries (row-major).
+    entry_slot: Vec<[u32; 36]>,
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    factor: Vec<f64>,
+    rhs: Vec<f64>,
+    mem: MemBuffer,
+    /// Cumulative timings of all solves.
+    pub timings: SolveTimings,
+    /// Number of completed solves.
+    pub solves: u64,
+}
+
+impl QuasiStatic {
+    /// Builds the pattern for `lattice` under the boundary conditions
+    /// `dofs` and analyses it symbolically.
+    pub fn new(lattice: &Lattice, dofs: DofMap) -> Result<Self, SolveError> {
+        let n = dofs.free_count();
+        let cs = &lattice.contacts;
+        let global = |c: usize| -> [Option<usize>; 6] {
+            let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+            let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
+            g.map(|k| match dofs.slot[k] {
+                Slot::Free(r) => Some(r as usize),
+                Slot::Fixed => None,
+            })
+        };
+        // Column-wise sets of rows (upper triangle, row <= col).
+        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for r in 0..n {
+            cols[r].push(r);
+        }
+        for c in 0..cs.len() {
+            let g = global(c);
+            for a in g.iter().flatten() {
+                for b in g.iter().flatten() {
+                    if a <= b {
+                        cols[*b].push(*a);
+                    }
+                }
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for col in cols.iter_mut() {
+            col.sort_unstable();
+            col.dedup();
+            row_idx.extend_from_slice(col);
+            col_ptr.push(row_idx.len());
+        }
+        let slot_of = |row: usize, col: usize| -> u32 {
+            let range = col_ptr[col]..col_ptr[col + 1];
+            let k = row_idx[range.clone()].binary_search(&row).expect("entry in pattern");
+            (range.start + k) as u32
+        };
+        let entry_slot = (0..cs.len())
+            .map(|c| {
+                let g = global(c);
+                std::array::from_fn(|e| match (g[e / 6], g[e % 6]) {
+                    (Some(a), Some(b)) if a <= b => slot_of(a, b),
+                    _ => SKIP,
+                })
+            })
+            .collect();
+
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let mem = MemBuffer::try_new(req).map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+        let nnz = row_idx.len();
+        Ok(Self {
+            factor: vec![0.0; symbolic.len_val()],
+            values: vec![0.0; nnz],
+            rhs: vec![0.0; n],
+            dofs,
+            col_ptr,
+            row_idx,
+            entry_slot,
+            symbolic,
+            mem,
+            timings: SolveTimings::default(),
+            solves: 0,
+        })
+    }
+
+    /// The boundary conditions.
+    pub fn dofs(&self) -> &DofMap {
+        &self.dofs
+    }
+
+    /// Number of unknowns.
+    pub fn size(&self) -> usize {
+        self.dofs.free_count()
+    }
+
+    /// Stored entries of the upper triangle of K.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Entries of the Cholesky factor L.
+    pub fn factor_nnz(&self) -> usize {
+        self.factor.len()
+    }
+
+    /// Fills K (upper triangle) and the right-hand side `f - K_fp u_p` for
+    /// the stiffness factors `1 - D` of each contact (0 for broken ones).
+    pub fn assemble(&mut self, lattice: &Lattice, law: &ContactLaw, stiffness_factor: &[f64]) {
+        let start = Instant::now();
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.rhs.copy_from_slice(&self.dofs.load);
+        let cs = &lattice.contacts;
+        let r = lattice.radius();
+        for c in 0..cs.len() {
+            let factor = stiffness_factor[c];
+            if factor == 0.0 {
+                continue;
+            }
+            let frame = ContactFrame { n: [cs.nx[c], cs.ny[c]], radius: r };
+            let k = law.stiffness(&frame, 1.0 - factor);
+            let slots = &self.entry_slot[c];
+            for (e, &s) in slots.iter().enumerate() {
+                if s != SKIP {
+                    self.values[s as usize] += k[e / 6][e % 6];
+                }
+            }
+            // Prescribed displacements move to the right-hand side.
+            let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+            let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
+            for b in 0..6 {
+                let ub = self.dofs.prescribed[g[b]];
+                if ub == 0.0 || self.dofs.slot[g[b]] != Slot::Fixed {
+                    continue;
+                }
+                for a in 0..6 {
+                    if let Slot::Free(row) = self.dofs.slot[g[a]] {
+                        self.rhs[row as usize] -= k[a][b] * ub;
+                    }
+                }
+            }
+        }
+        self.timings.assembly += start.elapsed();
+    }
+
+    /// Factorises the assembled K numerically.
+    pub fn factorize(&mut self) -> Result<(), SolveError> {
+        let start = Instant::now();
+        let n = self.size();
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(pattern, &self.values);
+        let result = self.symbolic.factorize_numeric_llt(
+            &mut self.factor,
+            a,
+            Side::Upper,
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+            Default::default(),
+        );
+        self.timings.factorisation += start.elapsed();
+        match result {
+            Ok(_) => Ok(()),
+            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
+                Err(SolveError::Singular { pivot: index, size: n })
+            }
+        }
+    }
+
+    /// Solves with the current factorisation and right-hand side and returns
+    /// the full displacement vector (3 DOF per particle).
+    pub fn back_substitute(&mut self) -> Vec<f64> {
+        let start = Instant::now();
+        let n = self.size();
+        let mut x = self.rhs.clone();
+        let llt = LltRef::new(&self.symbolic, &self.factor);
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut x, n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+        );
+        self.timings.solve += start.elapsed();
+        self.dofs.expand(&x)
+    }
+
+    /// Assembles, factorises and solves the peak state for the given
+    /// stiffness factors; returns the full displacement vector.
+    pub fn solve(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+    ) -> Result<Vec<f64>, SolveError> {
+        self.assemble(lattice, law, stiffness_factor);
+        self.factorize()?;
+        let u = self.back_substitute();
+        self.solves += 1;
+        Ok(u)
+    }
+}

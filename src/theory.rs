@@ -1,0 +1,75 @@
+//! Closed-form and integrated predictions of the L2R law for a homogeneous
+//! uniaxial state (SPEC §3), the references the validations compare with.
+//!
+//! Per cycle, `ΔY = C/(β+1) ε̄^(β+1) g(R)` with `g(R) = 1 - R^(β+1)` for
+//! `0 ≤ R < 1` and `g = 1` for `R < 0` (under uniaxial tension the negated
+//! principal stresses are ≤ 0, so the compressive half adds nothing).
+//! - Imposed strain ε0: `ε̄ = ε0` whatever D, so
+//!   `D(N) = ((1-α) N ΔY)^(1/(1-α))` and the stiffness ratio is `1 - D`.
+//! - Imposed stress σ0: `ε̄ = σ0/(E0 (1-D))`, so
+//!   `dN = D^(-α) (1-D)^(β+1) dD (β+1) / (C (σ0/E0)^(β+1) g(R))`.
+
+use crate::damage::{L2r, LoadRatio};
+
+/// `g(R)` of the uniaxial cycle (see the module docs).
+pub fn ratio_factor(law: &L2r, ratio: LoadRatio) -> f64 {
+    let r = ratio.value();
+    if r >= 0.0 {
+        1.0 - r.powf(law.beta + 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Imposed strain: cycles to reach damage `d` (stiffness ratio `1 - d`).
+pub fn strain_cycles_to_damage(law: &L2r, strain: f64, ratio: LoadRatio, d: f64) -> f64 {
+    let per_cycle = law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
+    law.y_of_damage(d) / per_cycle
+}
+
+/// Imposed strain: damage after `n` cycles.
+pub fn strain_damage_after(law: &L2r, strain: f64, ratio: LoadRatio, n: f64) -> f64 {
+    let per_cycle = law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
+    law.damage(n * per_cycle)
+}
+
+/// Imposed stress `stress` (Pa) on a material of modulus `young` (Pa):
+/// cycles to reach damage `d`, by composite Simpson integration of
+/// `dN/dD` with 20 000 intervals.
+pub fn stress_cycles_to_damage(law: &L2r, stress: f64, young: f64, ratio: LoadRatio, d: f64) -> f64 {
+    let p = law.beta + 1.0;
+    let scale = p / (law.c * (stress / young).powf(p) * ratio_factor(law, ratio));
+    let f = |x: f64| x.powf(-law.alpha) * (1.0 - x).powf(p);
+    let n = 20_000;
+    let h = d / n as f64;
+    let mut sum = f(0.0) + f(d);
+    for k in 1..n {
+        sum += f(k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    scale * sum * h / 3.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn simpson_against_a_closed_form() {
+        // α = -1, β = 0: dN/dD = D (1-D) / (C σ/E); ∫0^0.5 D(1-D) dD = 1/12.
+        let law = L2r { alpha: -1.0, beta: 0.0, c: 2.0 };
+        let r = LoadRatio::new(-1.0).unwrap();
+        let n = stress_cycles_to_damage(&law, 1.0, 4.0, r, 0.5);
+        assert_relative_eq!(n, (1.0 / 12.0) / (2.0 * 0.25), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn strain_life_is_the_inverse_of_damage() {
+        let law = L2r { alpha: -2.25, beta: 4.0, c: 5e16 };
+        let r = LoadRatio::new(0.5).unwrap();
+        let n = strain_cycles_to_damage(&law, 1.25e-4, r, 0.5);
+        assert_relative_eq!(strain_damage_after(&law, 1.25e-4, r, n), 0.5, max_relative = 1e-13);
+        // g(0.5) = 1 - 0.5^5.
+        assert_relative_eq!(ratio_factor(&law, r), 0.96875);
+    }
+}
