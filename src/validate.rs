@@ -1,12 +1,386 @@
-//! Validation suite.
+//! The validation suite: every reference of SPEC.md that the quasi-static
+//! core covers, measured against closed-form or integrated theory.
+//!
+//! Each [`Check`] states its tolerance and fails when it is missed. Rows
+//! marked `info` report a value without gating on it, with the reason.
+//! Reference numbers and tolerances live in `validation/references.toml`.
+//!
+//! The life of the free-edged plate depends on d to first order (the zig-zag
+//! free edges of the ν = 1/3 lattice carry a self-equilibrated load that
+//! strains the interior a little more); the single-d lives are reported as
+//! `info`, and the gate is the Richardson extrapolation d → 0 from the two
+//! finest lattices, with the observed order checked in `--full`.
 
-/// One check.
+use std::sync::atomic::AtomicBool;
+
+use serde::Deserialize;
+
+use crate::boundary::Control;
+use crate::case::Case;
+use crate::cycle::{cycles_to_stiffness, HistoryRow, RunResult};
+use crate::damage::LoadRatio;
+use crate::lattice::{Lattice, PlateSpec};
+use crate::runner::{run_case, RunOptions};
+use crate::theory;
+
+/// Reference numbers and tolerances, `validation/references.toml`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct References {
+    /// Uncracked plate, imposed strain.
+    pub strain_plate: LifeRef,
+    /// Uncracked plate, imposed stress.
+    pub stress_plate: LifeRef,
+    /// Uncracked plate, imposed strain, R = 0.5.
+    pub ratio_plate: Tolerance,
+    /// Jump against cycle by cycle.
+    pub jump: JumpRef,
+    /// Convergence order window.
+    pub convergence: ConvergenceRef,
+}
+
+/// A life reference.
+#[derive(Debug, Clone, Deserialize)]
+pub struct LifeRef {
+    /// Cycles to E/E0 = 0.5 stated by SPEC.md.
+    pub cycles_to_half: f64,
+    /// Relative tolerance.
+    pub tolerance: f64,
+}
+
+/// A tolerance alone.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Tolerance {
+    /// Relative tolerance.
+    pub tolerance: f64,
+}
+
+/// Jump-in-cycle references.
+#[derive(Debug, Clone, Deserialize)]
+pub struct JumpRef {
+    /// Cycle-by-cycle solves over jumped solves, at least.
+    pub min_solve_ratio: f64,
+    /// Relative life difference, at most.
+    pub life_tolerance: f64,
+    /// Relative stiffness difference at every jumped row, at most.
+    pub curve_tolerance: f64,
+}
+
+/// Observed order window.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ConvergenceRef {
+    /// Smallest accepted order.
+    pub min_order: f64,
+    /// Largest accepted order.
+    pub max_order: f64,
+}
+
+/// The references shipped with the crate.
+pub fn references() -> References {
+    toml::from_str(include_str!("../validation/references.toml")).expect("validation/references.toml is valid")
+}
+
+/// Whether a check gates the suite.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Gate {
+    /// Fails the suite when its tolerance is missed.
+    Pass(bool),
+    /// Reported only.
+    Info,
+}
+
+/// One measured quantity against its reference.
+#[derive(Clone, Debug)]
 pub struct Check {
-    /// Passed.
+    /// What was measured.
+    pub name: String,
+    /// Measured value.
+    pub measured: f64,
+    /// Theory or reference value.
+    pub theory: f64,
+    /// How the two are compared, in words (e.g. "±1 %", "≥ 10").
+    pub rule: String,
+    /// Outcome.
+    pub gate: Gate,
+    /// Why an `info` row does not gate, or how the value was obtained.
+    pub note: String,
+    /// True unless a gating check failed.
     pub passed: bool,
 }
 
-/// Runs the suite.
-pub fn run_suite(_full: bool, _out: &mut dyn std::io::Write) -> Vec<Check> {
-    Vec::new()
+impl Check {
+    fn relative(name: impl Into<String>, measured: f64, theory: f64, tol: f64, note: impl Into<String>) -> Self {
+        let ok = ((measured - theory) / theory).abs() <= tol;
+        Self {
+            name: name.into(),
+            measured,
+            theory,
+            rule: format!("±{} %", tol * 100.0),
+            gate: Gate::Pass(ok),
+            note: note.into(),
+            passed: ok,
+        }
+    }
+
+    fn info(name: impl Into<String>, measured: f64, theory: f64, note: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            measured,
+            theory,
+            rule: "info".into(),
+            gate: Gate::Info,
+            note: note.into(),
+            passed: true,
+        }
+    }
+
+    fn at_least(name: impl Into<String>, measured: f64, bound: f64, note: impl Into<String>) -> Self {
+        let ok = measured >= bound;
+        Self {
+            name: name.into(),
+            measured,
+            theory: bound,
+            rule: format!("≥ {bound}"),
+            gate: Gate::Pass(ok),
+            note: note.into(),
+            passed: ok,
+        }
+    }
+
+    fn within(name: impl Into<String>, measured: f64, lo: f64, hi: f64, note: impl Into<String>) -> Self {
+        let ok = measured >= lo && measured <= hi;
+        Self {
+            name: name.into(),
+            measured,
+            theory: 0.5 * (lo + hi),
+            rule: format!("in [{lo}, {hi}]"),
+            gate: Gate::Pass(ok),
+            note: note.into(),
+            passed: ok,
+        }
+    }
+
+    /// Relative deviation from the theory.
+    pub fn error(&self) -> f64 {
+        (self.measured - self.theory) / self.theory
+    }
+}
+
+/// The bundled uncracked plate under imposed strain.
+pub fn strain_plate() -> Case {
+    Case::from_toml(include_str!("../cases/uncracked_plate.toml")).expect("bundled case is valid")
+}
+
+/// The bundled uncracked plate under imposed stress.
+pub fn stress_plate() -> Case {
+    Case::from_toml(include_str!("../cases/uncracked_plate_stress.toml")).expect("bundled case is valid")
+}
+
+/// Runs a case in memory.
+pub fn simulate(case: &Case) -> RunResult {
+    let stop = AtomicBool::new(false);
+    run_case(case, &RunOptions { out: None, progress: false, interrupt: &stop })
+        .expect("validation case runs")
+        .1
+}
+
+fn life(result: &RunResult) -> f64 {
+    result.cycles_to_stiffness(0.5).unwrap_or(f64::NAN)
+}
+
+fn mm(d: f64) -> String {
+    format!("{} mm", d * 1e3)
+}
+
+/// Lattice counts of the article's plate (SPEC §1).
+pub fn lattice_counts() -> Vec<Check> {
+    let l = Lattice::rectangle(&PlateSpec { width: 0.080, height: 0.1178, diameter: 0.002 })
+        .expect("article plate");
+    let exact = |name: &str, got: usize, want: usize| {
+        let mut c = Check::relative(name, got as f64, want as f64, 0.0, "article §4.2");
+        c.rule = "exact".into();
+        c
+    };
+    vec![
+        exact("lattice 80 x 117.8 mm, d = 2 mm: rows", l.rows(), 69),
+        exact("lattice 80 x 117.8 mm, d = 2 mm: particles", l.particles.len(), 2726),
+        exact("lattice 80 x 117.8 mm, d = 2 mm: contacts", l.contacts.len(), 7961),
+    ]
+}
+
+/// Life of the uncracked plate at each diameter (info) and its Richardson
+/// extrapolation from the two finest (gating), against `theory`.
+fn life_convergence(label: &str, base: &Case, diameters: &[f64], theory: f64, tol: f64) -> Vec<Check> {
+    let mut checks = Vec::new();
+    let mut lives = Vec::new();
+    for &d in diameters {
+        let mut case = base.clone();
+        case.geometry.diameter = d;
+        case.geometry.thickness = d;
+        let n = life(&simulate(&case));
+        lives.push((d, n));
+        checks.push(Check::info(
+            format!("{label}, d = {}: cycles to E/E0 = 0.5", mm(d)),
+            n,
+            theory,
+            "single d: free-edge effect, first order in d",
+        ));
+    }
+    let mut sorted = lives.clone();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if let [(d1, n1), (d2, n2), ..] = sorted[..] {
+        let extrapolated = (d2 * n1 - d1 * n2) / (d2 - d1);
+        checks.push(Check::relative(
+            format!("{label}, d -> 0 (from {} and {}): cycles to E/E0 = 0.5", mm(d1), mm(d2)),
+            extrapolated,
+            theory,
+            tol,
+            "Richardson extrapolation, first order",
+        ));
+    }
+    if sorted.len() >= 3 {
+        let r = references().convergence;
+        let (n1, n2, n3) = (sorted[0].1, sorted[1].1, sorted[2].1);
+        let ratio = sorted[1].0 / sorted[0].0;
+        let order = ((n3 - n2) / (n2 - n1)).ln() / ratio.ln();
+        checks.push(Check::within(
+            format!("{label}: observed order of the d-dependence"),
+            order,
+            r.min_order,
+            r.max_order,
+            "from the three finest lattices",
+        ));
+        checks.push(Check::relative(
+            format!("{label}, d = {}: cycles to E/E0 = 0.5", mm(sorted[0].0)),
+            n1,
+            theory,
+            tol,
+            "finest lattice alone",
+        ));
+    }
+    checks
+}
+
+/// The article's plate under imposed strain, R = -1 (SPEC §3).
+pub fn strain_life(diameters: &[f64]) -> Vec<Check> {
+    let r = references().strain_plate;
+    let case = strain_plate();
+    let theory = theory::strain_cycles_to_damage(&case.damage, case.loading.amplitude, case.loading.ratio, 0.5);
+    life_convergence("imposed strain 1.25e-4, R = -1", &case, diameters, theory, r.tolerance)
+}
+
+/// The same plate at R = 0.5.
+pub fn ratio_life(diameters: &[f64]) -> Vec<Check> {
+    let r = references().ratio_plate;
+    let mut case = strain_plate();
+    case.loading.ratio = LoadRatio::new(0.5).expect("R = 0.5");
+    case.stop.max_cycles = 1000;
+    let theory = theory::strain_cycles_to_damage(&case.damage, case.loading.amplitude, case.loading.ratio, 0.5);
+    life_convergence("imposed strain 1.25e-4, R = 0.5", &case, diameters, theory, r.tolerance)
+}
+
+/// The plate under imposed stress 1.25 MPa with the rigid platen (SPEC §3, §7).
+pub fn stress_life(diameters: &[f64]) -> Vec<Check> {
+    let r = references().stress_plate;
+    let case = stress_plate();
+    let theory = theory::stress_cycles_to_damage(
+        &case.damage,
+        case.loading.amplitude,
+        case.material.young,
+        case.loading.ratio,
+        0.5,
+    );
+    life_convergence("imposed stress 1.25 MPa, R = -1", &case, diameters, theory, r.tolerance)
+}
+
+/// Largest relative difference between the stiffness ratio of `jumped` at
+/// each of its rows and `reference` (every cycle) at the same cycle.
+pub fn curve_difference(jumped: &[HistoryRow], reference: &[HistoryRow]) -> f64 {
+    jumped
+        .iter()
+        .filter_map(|row| {
+            let r = reference.iter().find(|r| r.cycle == row.cycle)?;
+            Some(((row.stiffness_ratio - r.stiffness_ratio) / r.stiffness_ratio).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Jump-in-cycle against cycle by cycle on the imposed-stress plate (SPEC §4).
+pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
+    let r = references().jump;
+    let mut case = stress_plate();
+    case.geometry.diameter = diameter;
+    case.geometry.thickness = diameter;
+    case.loading.amplitude = stress;
+    case.solver.jump = true;
+    let jumped = simulate(&case);
+    case.solver.jump = false;
+    let cycles = simulate(&case);
+    let label = format!("jump vs cycle by cycle, {} MPa, d = {}", stress / 1e6, mm(diameter));
+    let (lj, lc) = (life(&jumped), life(&cycles));
+    let reference_at_stop = cycles_to_stiffness(&cycles.history, 0.5).unwrap_or(f64::NAN);
+    vec![
+        Check::at_least(
+            format!("{label}: solves, cycle by cycle / jumped"),
+            cycles.solves as f64 / jumped.solves as f64,
+            r.min_solve_ratio,
+            format!("{} / {} solves", cycles.solves, jumped.solves),
+        ),
+        Check::relative(format!("{label}: life"), lj, reference_at_stop, r.life_tolerance, "vs cycle by cycle"),
+        {
+            let diff = curve_difference(&jumped.history, &cycles.history);
+            let ok = diff <= r.curve_tolerance;
+            Check {
+                name: format!("{label}: stiffness curve, largest difference"),
+                measured: diff,
+                theory: 0.0,
+                rule: format!("≤ {} %", r.curve_tolerance * 100.0),
+                gate: Gate::Pass(ok),
+                note: format!("at every jumped row, life cycle by cycle {lc:.1}"),
+                passed: ok,
+            }
+        },
+    ]
+}
+
+/// Runs the suite and prints its table to `out` as the checks complete.
+pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
+    let mut entries: Vec<Box<dyn Fn() -> Vec<Check>>> = vec![
+        Box::new(lattice_counts),
+        Box::new(move || strain_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
+        Box::new(move || ratio_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
+        Box::new(move || stress_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
+        Box::new(|| jump_against_cycles(0.004, 1.5e6)),
+    ];
+    if full {
+        entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
+    }
+    let _ = writeln!(out, "{:<78} {:>14} {:>14} {:>9} {:>10}  {:<6} note", "check", "measured", "theory", "error", "rule", "result");
+    let mut all = Vec::new();
+    for entry in entries {
+        for c in entry() {
+            let result = match c.gate {
+                Gate::Pass(true) => "PASS",
+                Gate::Pass(false) => "FAIL",
+                Gate::Info => "info",
+            };
+            let err = if c.theory != 0.0 { format!("{:+.2} %", 100.0 * c.error()) } else { "-".into() };
+            let _ = writeln!(
+                out,
+                "{:<78} {:>14.6} {:>14.6} {:>9} {:>10}  {:<6} {}",
+                c.name, c.measured, c.theory, err, c.rule, result, c.note
+            );
+            all.push(c);
+        }
+    }
+    let failed = all.iter().filter(|c| !c.passed).count();
+    let _ = writeln!(out, "{} checks, {} failed", all.iter().filter(|c| c.gate != Gate::Info).count(), failed);
+    all
+}
+
+/// The control a case uses, for labels.
+pub fn control_name(c: Control) -> &'static str {
+    match c {
+        Control::Strain => "imposed strain",
+        Control::Stress => "imposed stress",
+    }
 }

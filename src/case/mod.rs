@@ -284,11 +284,22 @@ impl Case {
     }
 }
 
+/// A number as a case file would write it: scientific notation when very
+/// large or small.
+fn num(v: f64) -> String {
+    let a = v.abs();
+    if v.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn finite(key: &str, v: f64) -> Result<f64, CaseError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(CaseError(format!("key '{key}' = {v}: must be a finite number")))
+        Err(CaseError(format!("key '{key}' = {}: must be a finite number", num(v))))
     }
 }
 
@@ -297,7 +308,7 @@ fn positive(key: &str, v: f64) -> Result<f64, CaseError> {
     if v > 0.0 {
         Ok(v)
     } else {
-        Err(CaseError(format!("key '{key}' = {v}: must be > 0")))
+        Err(CaseError(format!("key '{key}' = {}: must be > 0", num(v))))
     }
 }
 
@@ -306,7 +317,7 @@ fn in_open_unit(key: &str, v: f64) -> Result<f64, CaseError> {
     if v > 0.0 && v < 1.0 {
         Ok(v)
     } else {
-        Err(CaseError(format!("key '{key}' = {v}: must lie in (0, 1)")))
+        Err(CaseError(format!("key '{key}' = {}: must lie in (0, 1)", num(v))))
     }
 }
 
@@ -327,21 +338,39 @@ fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
     if let Some(key) = field("unknown field `") {
         let expected = msg.split_once(", expected").map(|(_, e)| e.replace('`', "")).unwrap_or_default();
         let expected = expected.trim().trim_start_matches("one of").trim().to_string();
-        let key = join(&table, &key);
+        // An unknown [table] header names its own path; a key joins its table.
+        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
+        let key = match table_at_span(text, line_start).filter(|_| text[line_start..].trim_start().starts_with('[')) {
+            Some(header) => header,
+            None => join(&table, &key),
+        };
         return CaseError(format!("line {line_no}: unknown key '{key}' (expected {expected})"));
     }
     if let Some(key) = field("missing field `") {
         // The span covers the table that lacks the key.
         let key = join(&table_at_span(text, span.start).unwrap_or(table), &key);
-        return CaseError(format!("missing key '{key}': it is required"));
+        let what = if TABLES.contains(&key.as_str()) { "table" } else { "key" };
+        return CaseError(format!("missing {what} '{key}': it is required"));
     }
-    if let Some(key) = key_on_line(text, span.start) {
-        let key = join(&table, &key);
-        let msg = msg.replace('`', "'");
-        return CaseError(format!("line {line_no}: key '{key}': {msg}"));
+    let is_value_error = ["invalid type", "invalid value", "unknown variant", "invalid length"]
+        .iter()
+        .any(|p| msg.starts_with(p));
+    match key_on_line(text, span.start) {
+        Some(key) if is_value_error => {
+            let key = join(&table, &key);
+            let msg = msg.replace('`', "'");
+            CaseError(format!("line {line_no}: key '{key}': {msg}"))
+        }
+        Some(key) => {
+            let key = join(&table, &key);
+            CaseError(format!("TOML syntax error at line {line_no} (key '{key}'): {msg}"))
+        }
+        None => CaseError(format!("TOML syntax error at line {line_no}: {msg}")),
     }
-    CaseError(format!("TOML syntax error at line {line_no}: {msg}"))
 }
+
+/// The required tables of a case file.
+const TABLES: [&str; 6] = ["geometry", "material", "damage", "loading", "solver", "stop"];
 
 /// The `[table]` header in force at byte `pos`.
 fn enclosing_table(text: &str, pos: usize) -> String {

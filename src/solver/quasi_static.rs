@@ -212,6 +212,27 @@ impl QuasiStatic {
         self.timings.assembly += start.elapsed();
     }
 
+    /// `K x` for the assembled K (reduced system), using the symmetric
+    /// upper-triangle storage.
+    pub fn multiply(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.size()];
+        for col in 0..self.size() {
+            for k in self.col_ptr[col]..self.col_ptr[col + 1] {
+                let (row, v) = (self.row_idx[k], self.values[k]);
+                y[row] += v * x[col];
+                if row != col {
+                    y[col] += v * x[row];
+                }
+            }
+        }
+        y
+    }
+
+    /// The assembled right-hand side `f - K_fp u_p`.
+    pub fn rhs(&self) -> &[f64] {
+        &self.rhs
+    }
+
     /// Factorises the assembled K numerically.
     pub fn factorize(&mut self) -> Result<(), SolveError> {
         let start = Instant::now();

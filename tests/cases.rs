@@ -1,0 +1,64 @@
+//! Input tier: every bundled case parses; every mistake a user can make in
+//! a case file ends with exit code 2 and the one line its file names.
+//!
+//! Each `tests/bad/*.toml` starts with `# error: MESSAGE`; `demfat run FILE`
+//! must print exactly `error: FILE: MESSAGE` on stderr and nothing else.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn files(dir: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join(dir))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn bundled_cases_are_valid() {
+    let cases = files("cases");
+    assert!(cases.len() >= 2);
+    for path in cases {
+        demfat::case::Case::from_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
+}
+
+#[test]
+fn bad_cases_fail_with_their_message() {
+    let bad = files("tests/bad");
+    assert!(bad.len() >= 25, "only {} bad cases", bad.len());
+    let out = std::env::temp_dir().join(format!("demfat-bad-{}", std::process::id()));
+    for path in bad {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let first = text.lines().next().unwrap();
+        let expected = first.strip_prefix("# error: ").unwrap_or_else(|| panic!("{}: no '# error:' line", path.display()));
+        let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+            .arg("run")
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{}: {stderr}", path.display());
+        assert_eq!(stderr, format!("error: {}: {expected}\n", path.display()), "{}", path.display());
+        assert!(run.stdout.is_empty(), "{}", path.display());
+    }
+    assert!(!out.join("history.csv").exists(), "a bad case wrote output");
+}
+
+#[test]
+fn missing_file_is_a_clean_error() {
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .args(["run", "no/such/case.toml", "--out", "unused", "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.starts_with("error: no/such/case.toml: cannot read the case file"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1);
+}
