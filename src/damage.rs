@@ -120,7 +120,7 @@ mod tests {
         // over a rise 0 -> 1e-4 (D ends near 0.063) and compare with the exact Y
         // increment; Euler's first-order error is ~1/steps = 5e-6.
         let law = L2r { alpha: -2.25, beta: 4.0, c: 1e16 };
-        let d0 = 0.05;
+        let d0: f64 = 0.05;
         let (mut d, steps) = (d0, 200_000);
         let h = 1e-4 / steps as f64;
         for s in 0..steps {

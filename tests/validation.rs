@@ -1,0 +1,57 @@
+//! Validation tier: the fast subset of `demfat validate` (d = 4 and 2 mm);
+//! `demfat validate --full` adds d = 1 mm and the d = 2 mm jump check.
+
+use approx::assert_relative_eq;
+use demfat::validate::{self, Check, Gate};
+
+fn assert_gates_pass(checks: &[Check]) {
+    assert!(checks.iter().any(|c| c.gate != Gate::Info), "no gating check");
+    for c in checks {
+        println!("{:<80} {:>14.6} {:>14.6} {:>10} {:?}", c.name, c.measured, c.theory, c.rule, c.gate);
+    }
+    for c in checks {
+        assert!(c.passed, "{}: measured {} against {} ({})", c.name, c.measured, c.theory, c.rule);
+    }
+}
+
+#[test]
+fn theory_reproduces_the_spec_numbers() {
+    let r = validate::references();
+    let strain = validate::strain_plate();
+    let n = demfat::theory::strain_cycles_to_damage(&strain.damage, strain.loading.amplitude, strain.loading.ratio, 0.5);
+    assert_relative_eq!(n, r.strain_plate.cycles_to_half, max_relative = 5e-5);
+    let stress = validate::stress_plate();
+    let n = demfat::theory::stress_cycles_to_damage(
+        &stress.damage,
+        stress.loading.amplitude,
+        stress.material.young,
+        stress.loading.ratio,
+        0.5,
+    );
+    assert!((n - r.stress_plate.cycles_to_half).abs() < 0.5, "{n}");
+}
+
+#[test]
+fn lattice_counts() {
+    assert_gates_pass(&validate::lattice_counts());
+}
+
+#[test]
+fn imposed_strain_life() {
+    assert_gates_pass(&validate::strain_life(&[0.004, 0.002]));
+}
+
+#[test]
+fn imposed_strain_life_at_r_one_half() {
+    assert_gates_pass(&validate::ratio_life(&[0.004, 0.002]));
+}
+
+#[test]
+fn imposed_stress_life() {
+    assert_gates_pass(&validate::stress_life(&[0.004, 0.002]));
+}
+
+#[test]
+fn jump_against_cycle_by_cycle() {
+    assert_gates_pass(&validate::jump_against_cycles(0.004, 1.5e6));
+}
