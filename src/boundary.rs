@@ -94,7 +94,13 @@ impl DofMap {
         if let Some(row) = platen {
             load[row as usize] = amplitude * lattice.carrying_width() * thickness;
         }
-        Self { slot, prescribed, load, platen, control }
+        Self {
+            slot,
+            prescribed,
+            load,
+            platen,
+            control,
+        }
     }
 
     /// Number of unknowns of the reduced system.

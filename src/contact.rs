@@ -103,9 +103,17 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn sample() -> (ContactLaw, ContactFrame, ContactDofs) {
-        let law = ContactLaw { springs: Springs { kn: 5.2e7, kt: 1.3e7 } };
+        let law = ContactLaw {
+            springs: Springs {
+                kn: 5.2e7,
+                kt: 1.3e7,
+            },
+        };
         let a = 0.7_f64;
-        let frame = ContactFrame { n: [a.cos(), a.sin()], radius: 0.001 };
+        let frame = ContactFrame {
+            n: [a.cos(), a.sin()],
+            radius: 0.001,
+        };
         let q = [1.1e-6, -0.4e-6, 2.0e-4, -0.3e-6, 0.9e-6, -1.5e-4];
         (law, frame, q)
     }
@@ -114,7 +122,10 @@ mod tests {
     fn hand_derived_relative_displacement() {
         // Horizontal contact, j moved right by 1 um and up by 2 um, θ_i = θ_j = 1e-3:
         // dn = 1e-6, dt = 2e-6 - r (2e-3) = 2e-6 - 2e-6 = 0 for r = 1 mm.
-        let f = ContactFrame { n: [1.0, 0.0], radius: 1e-3 };
+        let f = ContactFrame {
+            n: [1.0, 0.0],
+            radius: 1e-3,
+        };
         let (dn, dt) = f.relative_displacement(&[0.0, 0.0, 1e-3, 1e-6, 2e-6, 1e-3]);
         assert_relative_eq!(dn, 1e-6, max_relative = 1e-12);
         assert!(dt.abs() < 1e-18);
@@ -148,7 +159,10 @@ mod tests {
             let (mut qp, mut qm) = (q, q);
             qp[b] += h;
             qm[b] -= h;
-            let (gp, gm) = (law.gradient(&frame, 0.2, &qp), law.gradient(&frame, 0.2, &qm));
+            let (gp, gm) = (
+                law.gradient(&frame, 0.2, &qp),
+                law.gradient(&frame, 0.2, &qm),
+            );
             for a in 0..6 {
                 let fd = (gp[a] - gm[a]) / (2.0 * h);
                 assert_relative_eq!(k[a][b], fd, max_relative = 1e-6, epsilon = 1e-3);
@@ -204,7 +218,10 @@ impl ContactField {
         let r = lattice.radius();
         let cs = &lattice.contacts;
         for c in 0..nc {
-            let frame = ContactFrame { n: [cs.nx[c], cs.ny[c]], radius: r };
+            let frame = ContactFrame {
+                n: [cs.nx[c], cs.ny[c]],
+                radius: r,
+            };
             let q = gather(u, cs.i[c].idx(), cs.j[c].idx());
             let (dn, dt) = frame.relative_displacement(&q);
             let (n, t) = law.forces(1.0 - stiffness_factor[c], dn, dt);
@@ -221,5 +238,12 @@ impl ContactField {
 /// displacement vector (3 per particle).
 #[inline]
 pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
-    [u[3 * i], u[3 * i + 1], u[3 * i + 2], u[3 * j], u[3 * j + 1], u[3 * j + 2]]
+    [
+        u[3 * i],
+        u[3 * i + 1],
+        u[3 * i + 2],
+        u[3 * j],
+        u[3 * j + 1],
+        u[3 * j + 2],
+    ]
 }

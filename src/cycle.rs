@@ -81,7 +81,13 @@ pub struct HistoryRow {
 /// Receives every solved state of a run.
 pub trait Observer {
     /// Called once per history row, in order.
-    fn record(&mut self, row: &HistoryRow, model: &Model, state: &DamageState, peak: &Peak) -> std::io::Result<()>;
+    fn record(
+        &mut self,
+        row: &HistoryRow,
+        model: &Model,
+        state: &DamageState,
+        peak: &Peak,
+    ) -> std::io::Result<()>;
 }
 
 /// What a run produced.
@@ -169,7 +175,10 @@ pub fn run(
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
-        if settings.stiffness_stop.is_some_and(|s| row.stiffness_ratio <= s) {
+        if settings
+            .stiffness_stop
+            .is_some_and(|s| row.stiffness_ratio <= s)
+        {
             break StopReason::StiffnessRatio;
         }
         if row.stiffness_ratio < SEPARATION_RATIO {
@@ -187,7 +196,8 @@ pub fn run(
             .then(|| jump::choose(l2r, &state, &peak.rates, &settings.jump_params, remaining))
             .filter(|j| j.cycles > 1);
         if let Some(choice) = choice {
-            let (next, cycles) = heun_step(model, solver, &state, &peak, choice, &settings.jump_params)?;
+            let (next, cycles) =
+                heun_step(model, solver, &state, &peak, choice, &settings.jump_params)?;
             state = next;
             step = cycles;
         } else {
@@ -201,7 +211,13 @@ pub fn run(
         cycle += step;
         peak = model.evaluate(solver, &state)?;
     };
-    Ok(RunResult { history, stop, solves: solver.solves, wall: start.elapsed(), state })
+    Ok(RunResult {
+        history,
+        stop,
+        solves: solver.solves,
+        wall: start.elapsed(),
+        state,
+    })
 }
 
 /// One jump of `choice.cycles` (or fewer) cycles with Heun's predictor-corrector.
@@ -234,7 +250,11 @@ fn heun_step(
         }
         let mut corrected = state.clone();
         for c in 0..y0.len() {
-            corrected.set_y(l2r, c, state.y[c] + 0.5 * cycles as f64 * (y0[c] + end.rates[c]));
+            corrected.set_y(
+                l2r,
+                c,
+                state.y[c] + 0.5 * cycles as f64 * (y0[c] + end.rates[c]),
+            );
         }
         return Ok((corrected, cycles));
     }

@@ -88,7 +88,11 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    const ARTICLE: L2r = L2r { alpha: -2.25, beta: 4.0, c: 5e16 };
+    const ARTICLE: L2r = L2r {
+        alpha: -2.25,
+        beta: 4.0,
+        c: 5e16,
+    };
 
     #[test]
     fn y_and_damage_are_inverse() {
@@ -105,7 +109,11 @@ mod tests {
         // D after one cycle = (3.25 ΔY)^(1/3.25).
         let dy = ARTICLE.cycle_increment(1.25e-4, 0.0, LoadRatio::new(-1.0).unwrap());
         assert_relative_eq!(dy, 3.0517578125e-4, max_relative = 1e-13);
-        assert_relative_eq!(ARTICLE.damage(dy), (3.25f64 * 3.0517578125e-4).powf(1.0 / 3.25), max_relative = 1e-13);
+        assert_relative_eq!(
+            ARTICLE.damage(dy),
+            (3.25f64 * 3.0517578125e-4).powf(1.0 / 3.25),
+            max_relative = 1e-13
+        );
         // R = 0.5: factor 1 - 0.5^5 = 0.96875.
         let dy5 = ARTICLE.cycle_increment(1.25e-4, 7e-5, LoadRatio::new(0.5).unwrap());
         assert_relative_eq!(dy5, 3.0517578125e-4 * 0.96875, max_relative = 1e-13);
@@ -119,7 +127,11 @@ mod tests {
         // Integrate dD = C D^α ε̄^β dε̄ with 2e5 explicit Euler steps from D = 0.05
         // over a rise 0 -> 1e-4 (D ends near 0.063) and compare with the exact Y
         // increment; Euler's first-order error is ~1/steps = 5e-6.
-        let law = L2r { alpha: -2.25, beta: 4.0, c: 1e16 };
+        let law = L2r {
+            alpha: -2.25,
+            beta: 4.0,
+            c: 1e16,
+        };
         let d0: f64 = 0.05;
         let (mut d, steps) = (d0, 200_000);
         let h = 1e-4 / steps as f64;

@@ -28,7 +28,10 @@ pub struct JumpParams {
 
 impl Default for JumpParams {
     fn default() -> Self {
-        Self { damage_tolerance: 0.02, rate_tolerance: 0.5 }
+        Self {
+            damage_tolerance: 0.02,
+            rate_tolerance: 0.5,
+        }
     }
 }
 
@@ -44,9 +47,19 @@ pub struct Jump {
 }
 
 /// Chooses the jump from the state, the rates `dY/dN` and the cycles left.
-pub fn choose(law: &L2r, state: &DamageState, rates: &[f64], params: &JumpParams, remaining: u64) -> Jump {
+pub fn choose(
+    law: &L2r,
+    state: &DamageState,
+    rates: &[f64],
+    params: &JumpParams,
+    remaining: u64,
+) -> Jump {
     let y_fail = law.y_at_failure();
-    let mut best = Jump { cycles: remaining.max(1), controlling: None, lands_on_failure: false };
+    let mut best = Jump {
+        cycles: remaining.max(1),
+        controlling: None,
+        lands_on_failure: false,
+    };
     let mut accuracy = f64::INFINITY;
     let mut accuracy_contact = None;
     let mut failure = u64::MAX;
@@ -65,7 +78,11 @@ pub fn choose(law: &L2r, state: &DamageState, rates: &[f64], params: &JumpParams
             }
         }
         let to_fail = ((y_fail - y) / rate).ceil().max(1.0);
-        let to_fail = if to_fail >= u64::MAX as f64 { u64::MAX } else { to_fail as u64 };
+        let to_fail = if to_fail >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            to_fail as u64
+        };
         if to_fail < failure {
             failure = to_fail;
             failure_contact = Some(ContactId::from_usize(c));
@@ -74,11 +91,19 @@ pub fn choose(law: &L2r, state: &DamageState, rates: &[f64], params: &JumpParams
     if accuracy.is_finite() {
         let n = accuracy.floor().max(1.0) as u64;
         if n < best.cycles {
-            best = Jump { cycles: n, controlling: accuracy_contact, lands_on_failure: false };
+            best = Jump {
+                cycles: n,
+                controlling: accuracy_contact,
+                lands_on_failure: false,
+            };
         }
     }
     if failure <= best.cycles {
-        best = Jump { cycles: failure, controlling: failure_contact, lands_on_failure: true };
+        best = Jump {
+            cycles: failure,
+            controlling: failure_contact,
+            lands_on_failure: true,
+        };
     }
     best
 }
@@ -87,7 +112,11 @@ pub fn choose(law: &L2r, state: &DamageState, rates: &[f64], params: &JumpParams
 mod tests {
     use super::*;
 
-    const LAW: L2r = L2r { alpha: -2.25, beta: 4.0, c: 5e16 };
+    const LAW: L2r = L2r {
+        alpha: -2.25,
+        beta: 4.0,
+        c: 5e16,
+    };
 
     #[test]
     fn accuracy_limits_the_jump() {
@@ -110,7 +139,13 @@ mod tests {
         let j = choose(&LAW, &s, &[rate], &JumpParams::default(), 1000);
         assert_eq!(j.cycles, 3);
         assert!(j.lands_on_failure);
-        let j = choose(&LAW, &DamageState::undamaged(1), &[1e-12], &JumpParams::default(), 7);
+        let j = choose(
+            &LAW,
+            &DamageState::undamaged(1),
+            &[1e-12],
+            &JumpParams::default(),
+            7,
+        );
         assert_eq!(j.cycles, 7);
     }
 

@@ -235,7 +235,11 @@ impl Lattice {
                 add(at(row, k), at(row, k + 1), &mut contacts);
             }
             if row + 1 < rows {
-                let (odd, even) = if row % 2 == 0 { (row + 1, row) } else { (row, row + 1) };
+                let (odd, even) = if row % 2 == 0 {
+                    (row + 1, row)
+                } else {
+                    (row, row + 1)
+                };
                 for k in 0..n - 1 {
                     for ke in [k, k + 1] {
                         let (lo, hi) = if odd > even {
@@ -253,7 +257,11 @@ impl Lattice {
         // Triangles in each row gap: (E_k, E_k+1, O_k) and (O_k, O_k+1, E_k+1).
         let mut pairs = Pairs::default();
         for row in 0..rows - 1 {
-            let (odd, even) = if row % 2 == 0 { (row + 1, row) } else { (row, row + 1) };
+            let (odd, even) = if row % 2 == 0 {
+                (row + 1, row)
+            } else {
+                (row, row + 1)
+            };
             let mut triangles = Vec::new();
             for k in 0..n - 1 {
                 triangles.push([at(even, k), at(even, k + 1), at(odd, k)]);
@@ -262,8 +270,11 @@ impl Lattice {
                 }
             }
             for tri in triangles {
-                let [Some(a), Some(b), Some(c)] = tri else { continue };
-                let (Some(ab), Some(bc), Some(ca)) = (contact_of(a, b), contact_of(b, c), contact_of(c, a))
+                let [Some(a), Some(b), Some(c)] = tri else {
+                    continue;
+                };
+                let (Some(ab), Some(bc), Some(ca)) =
+                    (contact_of(a, b), contact_of(b, c), contact_of(c, a))
                 else {
                     continue;
                 };
@@ -340,9 +351,11 @@ impl Lattice {
     pub fn carrying_width(&self) -> f64 {
         let xs = &self.particles.x;
         let row = self.bottom_row();
-        let (lo, hi) = row.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(xs[p.idx()]), hi.max(xs[p.idx()]))
-        });
+        let (lo, hi) = row
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(xs[p.idx()]), hi.max(xs[p.idx()]))
+            });
         hi - lo
     }
 
@@ -355,7 +368,10 @@ impl Lattice {
 
     /// Midpoint of contact `c`, m.
     pub fn midpoint(&self, c: ContactId) -> [f64; 2] {
-        let (i, j) = (self.contacts.i[c.idx()].idx(), self.contacts.j[c.idx()].idx());
+        let (i, j) = (
+            self.contacts.i[c.idx()].idx(),
+            self.contacts.j[c.idx()].idx(),
+        );
         let p = &self.particles;
         [0.5 * (p.x[i] + p.x[j]), 0.5 * (p.y[i] + p.y[j])]
     }

@@ -11,7 +11,11 @@ use demfat::case::Case;
 use demfat::runner::{run_case, Failure, RunOptions};
 
 #[derive(Parser)]
-#[command(name = "demfat", version, about = "Discrete element simulation of fatigue damage and fatigue crack growth")]
+#[command(
+    name = "demfat",
+    version,
+    about = "Discrete element simulation of fatigue damage and fatigue crack growth"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -86,12 +90,19 @@ fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
         });
     }
     let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let opts = RunOptions { out: Some(out), progress, interrupt: &interrupt };
+    let opts = RunOptions {
+        out: Some(out),
+        progress,
+        interrupt: &interrupt,
+    };
     match run_case(&case, &opts) {
         Ok((_, result)) => {
             if !quiet {
-                let life = result
-                    .cycles_to_stiffness(case.stop.stiffness_ratio.unwrap_or(demfat::runner::DEFAULT_LIFE_RATIO));
+                let life = result.cycles_to_stiffness(
+                    case.stop
+                        .stiffness_ratio
+                        .unwrap_or(demfat::runner::DEFAULT_LIFE_RATIO),
+                );
                 println!(
                     "{}: {} cycles, {} solves, {:.3} s, stop: {:?}, stiffness ratio {:.4}{}; wrote {}",
                     path.display(),

@@ -54,7 +54,13 @@ mod tests {
     #[test]
     fn article_springs() {
         // Article §4.2: E = 30 GPa, ν = 1/3, t = d = 2 mm: kn = 5.2e7 N/m, kt = 5.2e4 N/m.
-        let s = Springs::from_elastic(Elastic { young: 30e9, poisson: 1.0 / 3.0 }, 0.002);
+        let s = Springs::from_elastic(
+            Elastic {
+                young: 30e9,
+                poisson: 1.0 / 3.0,
+            },
+            0.002,
+        );
         // kn = 30e9 * 0.002 / (sqrt(3) * 2/3) = 6e7 * 3 / (2 sqrt 3) = 5.196e7
         assert_relative_eq!(s.kn, 9e7 / 3f64.sqrt(), max_relative = 1e-14);
         assert_relative_eq!(s.kt, 9e4 / 3f64.sqrt(), max_relative = 1e-14);
@@ -63,14 +69,23 @@ mod tests {
     #[test]
     fn lattice_constants_invert_eq6() {
         for nu in [-0.5, 0.0, 0.1, 0.25, 0.3] {
-            let e = Elastic { young: 12e9, poisson: nu };
+            let e = Elastic {
+                young: 12e9,
+                poisson: nu,
+            };
             let back = Springs::from_elastic(e, 0.003).lattice_elastic(0.003);
             assert_relative_eq!(back.young, e.young, max_relative = 1e-13);
             assert_relative_eq!(back.poisson, e.poisson, epsilon = 1e-14);
         }
         // ν = 1/3: clamped kt; E = 3 E (1 + 1e-3)/(3 + 1e-3), ν = 0.999/3.001.
-        let back = Springs::from_elastic(Elastic { young: 30e9, poisson: 1.0 / 3.0 }, 0.002)
-            .lattice_elastic(0.002);
+        let back = Springs::from_elastic(
+            Elastic {
+                young: 30e9,
+                poisson: 1.0 / 3.0,
+            },
+            0.002,
+        )
+        .lattice_elastic(0.002);
         assert_relative_eq!(back.young, 30e9 * 3.003 / 3.001, max_relative = 1e-13);
         assert_relative_eq!(back.poisson, 0.999 / 3.001, max_relative = 1e-13);
     }

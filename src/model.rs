@@ -54,7 +54,9 @@ impl Model {
     pub fn from_case(case: &Case) -> Result<Self, LatticeError> {
         let lattice = Lattice::rectangle(&case.geometry.plate())?;
         let thickness = case.geometry.thickness;
-        let law = ContactLaw { springs: Springs::from_elastic(case.material, thickness) };
+        let law = ContactLaw {
+            springs: Springs::from_elastic(case.material, thickness),
+        };
         Ok(Self {
             pair_geometry: PairGeometry::new(&lattice),
             lattice,
@@ -68,7 +70,12 @@ impl Model {
 
     /// The boundary conditions of a case's loading.
     pub fn dofs(&self, case: &Case) -> DofMap {
-        DofMap::new(&self.lattice, case.loading.control, case.loading.amplitude, self.thickness)
+        DofMap::new(
+            &self.lattice,
+            case.loading.control,
+            case.loading.amplitude,
+            self.thickness,
+        )
     }
 
     /// The undamaged state.
@@ -78,7 +85,11 @@ impl Model {
 
     /// Solves the peak for `state` and evaluates everything the damage law
     /// and the outputs need.
-    pub fn evaluate(&self, solver: &mut QuasiStatic, state: &DamageState) -> Result<Peak, SolveError> {
+    pub fn evaluate(
+        &self,
+        solver: &mut QuasiStatic,
+        state: &DamageState,
+    ) -> Result<Peak, SolveError> {
         let factors = state.stiffness_factors();
         let u = solver.solve(&self.lattice, &self.law, &factors)?;
         let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
@@ -97,9 +108,22 @@ impl Model {
             .iter()
             .zip(&strains.minus)
             .zip(&state.broken)
-            .map(|((p, m), b)| if *b { 0.0 } else { self.l2r.cycle_increment(*p, *m, self.ratio) })
+            .map(|((p, m), b)| {
+                if *b {
+                    0.0
+                } else {
+                    self.l2r.cycle_increment(*p, *m, self.ratio)
+                }
+            })
             .collect();
         let response = solver.dofs().response(&self.lattice, &u, &field);
-        Ok(Peak { u, field, pairs, strains, response, rates })
+        Ok(Peak {
+            u,
+            field,
+            pairs,
+            strains,
+            response,
+            rates,
+        })
     }
 }

@@ -51,7 +51,12 @@ impl HistoryCsv {
         let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
         writer.write_record(history_columns(control).iter().map(|(n, _)| *n))?;
         writer.flush()?;
-        Ok(Self { writer, every, last_written: None, pending: None })
+        Ok(Self {
+            writer,
+            every,
+            last_written: None,
+            pending: None,
+        })
     }
 
     fn write(&mut self, r: &HistoryRow) -> std::io::Result<()> {
@@ -82,8 +87,16 @@ impl HistoryCsv {
 }
 
 impl Observer for HistoryCsv {
-    fn record(&mut self, row: &HistoryRow, _: &Model, _: &DamageState, _: &Peak) -> std::io::Result<()> {
-        let due = self.last_written.is_none_or(|last| row.cycle >= last + self.every);
+    fn record(
+        &mut self,
+        row: &HistoryRow,
+        _: &Model,
+        _: &DamageState,
+        _: &Peak,
+    ) -> std::io::Result<()> {
+        let due = self
+            .last_written
+            .is_none_or(|last| row.cycle >= last + self.every);
         if due {
             self.pending = None;
             self.write(row)
@@ -103,7 +116,10 @@ pub struct Progress {
 impl Progress {
     /// Progress towards `max_cycles`.
     pub fn new(max_cycles: u64) -> Self {
-        Self { last: None, max_cycles }
+        Self {
+            last: None,
+            max_cycles,
+        }
     }
 
     /// Ends the progress line.
@@ -115,9 +131,18 @@ impl Progress {
 }
 
 impl Observer for Progress {
-    fn record(&mut self, row: &HistoryRow, _: &Model, _: &DamageState, _: &Peak) -> std::io::Result<()> {
+    fn record(
+        &mut self,
+        row: &HistoryRow,
+        _: &Model,
+        _: &DamageState,
+        _: &Peak,
+    ) -> std::io::Result<()> {
         let now = std::time::Instant::now();
-        if self.last.is_none_or(|t| now.duration_since(t).as_secs_f64() > 0.2) {
+        if self
+            .last
+            .is_none_or(|t| now.duration_since(t).as_secs_f64() > 0.2)
+        {
             self.last = Some(now);
             let mut err = std::io::stderr().lock();
             write!(

@@ -106,7 +106,10 @@ impl PairField {
             for (b, c) in pair.iter().enumerate() {
                 let c = c.idx();
                 let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
-                du[b] = [field.dn[c] * n[0] + field.dt[c] * t[0], field.dn[c] * n[1] + field.dt[c] * t[1]];
+                du[b] = [
+                    field.dn[c] * n[0] + field.dt[c] * t[0],
+                    field.dn[c] * n[1] + field.dt[c] * t[1],
+                ];
                 let s = geometry.apex_sign[p][b];
                 force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
                 force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
@@ -162,10 +165,19 @@ impl ContactStrains {
     /// Averages the pairs' equivalent strains on the contacts.
     pub fn average(lattice: &Lattice, pairs: &PairField, young: f64) -> Self {
         let pair_eq: Vec<(f64, f64)> = (0..pairs.stress.len())
-            .map(|p| if pairs.exists[p] { pairs.equivalent_strains(p, young) } else { (0.0, 0.0) })
+            .map(|p| {
+                if pairs.exists[p] {
+                    pairs.equivalent_strains(p, young)
+                } else {
+                    (0.0, 0.0)
+                }
+            })
             .collect();
         let nc = lattice.contacts.len();
-        let mut out = Self { plus: vec![0.0; nc], minus: vec![0.0; nc] };
+        let mut out = Self {
+            plus: vec![0.0; nc],
+            minus: vec![0.0; nc],
+        };
         for c in 0..nc {
             let (mut sp, mut sm, mut n) = (0.0, 0.0, 0usize);
             for p in lattice.pairs_of(ContactId::from_usize(c)) {

@@ -56,12 +56,17 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
             "key 'solver.kind' = \"explicit\": the explicit dynamic mode is not available in this version; use \"quasistatic\"".into(),
         ));
     }
-    let model = Model::from_case(case).map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
+    let model = Model::from_case(case)
+        .map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
     let mut history = match opts.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)?;
-            Some(HistoryCsv::create(&dir.join("history.csv"), case.loading.control, case.output.every)?)
+            Some(HistoryCsv::create(
+                &dir.join("history.csv"),
+                case.loading.control,
+                case.output.every,
+            )?)
         }
         None => None,
     };
@@ -73,7 +78,13 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     if let Some(p) = progress.as_mut() {
         observers.push(p);
     }
-    let result = cycle::run(&model, &mut solver, &settings(case), &mut observers, opts.interrupt)?;
+    let result = cycle::run(
+        &model,
+        &mut solver,
+        &settings(case),
+        &mut observers,
+        opts.interrupt,
+    )?;
     if let Some(p) = progress.as_ref() {
         p.finish();
     }
@@ -94,8 +105,10 @@ fn write_summary(
     result: &RunResult,
 ) -> std::io::Result<()> {
     let life_ratio = case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
-    let columns: serde_json::Map<String, serde_json::Value> =
-        history_columns(case.loading.control).into_iter().map(|(n, u)| (n.to_string(), json!(u))).collect();
+    let columns: serde_json::Map<String, serde_json::Value> = history_columns(case.loading.control)
+        .into_iter()
+        .map(|(n, u)| (n.to_string(), json!(u)))
+        .collect();
     let t = solver.timings;
     let summary = json!({
         "units": "SI (m, Pa, N, s)",

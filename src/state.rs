@@ -23,7 +23,11 @@ pub struct DamageState {
 impl DamageState {
     /// Undamaged state of `contacts` contacts.
     pub fn undamaged(contacts: usize) -> Self {
-        Self { y: vec![0.0; contacts], damage: vec![0.0; contacts], broken: vec![false; contacts] }
+        Self {
+            y: vec![0.0; contacts],
+            damage: vec![0.0; contacts],
+            broken: vec![false; contacts],
+        }
     }
 
     /// Sets `Y` of contact `c` and updates its damage.
@@ -40,13 +44,23 @@ impl DamageState {
         self.damage
             .iter()
             .zip(&self.broken)
-            .map(|(d, b)| if *b { 0.0 } else { (1.0 - d).max(RESIDUAL_STIFFNESS) })
+            .map(|(d, b)| {
+                if *b {
+                    0.0
+                } else {
+                    (1.0 - d).max(RESIDUAL_STIFFNESS)
+                }
+            })
             .collect()
     }
 
     /// Intact contacts at `D = 1` (fully damaged, not broken).
     pub fn failed_count(&self) -> usize {
-        self.damage.iter().zip(&self.broken).filter(|(d, b)| **d >= 1.0 && !**b).count()
+        self.damage
+            .iter()
+            .zip(&self.broken)
+            .filter(|(d, b)| **d >= 1.0 && !**b)
+            .count()
     }
 
     /// Number of broken contacts.

@@ -23,20 +23,28 @@ pub fn ratio_factor(law: &L2r, ratio: LoadRatio) -> f64 {
 
 /// Imposed strain: cycles to reach damage `d` (stiffness ratio `1 - d`).
 pub fn strain_cycles_to_damage(law: &L2r, strain: f64, ratio: LoadRatio, d: f64) -> f64 {
-    let per_cycle = law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
+    let per_cycle =
+        law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
     law.y_of_damage(d) / per_cycle
 }
 
 /// Imposed strain: damage after `n` cycles.
 pub fn strain_damage_after(law: &L2r, strain: f64, ratio: LoadRatio, n: f64) -> f64 {
-    let per_cycle = law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
+    let per_cycle =
+        law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
     law.damage(n * per_cycle)
 }
 
 /// Imposed stress `stress` (Pa) on a material of modulus `young` (Pa):
 /// cycles to reach damage `d`, by composite Simpson integration of
 /// `dN/dD` with 20 000 intervals.
-pub fn stress_cycles_to_damage(law: &L2r, stress: f64, young: f64, ratio: LoadRatio, d: f64) -> f64 {
+pub fn stress_cycles_to_damage(
+    law: &L2r,
+    stress: f64,
+    young: f64,
+    ratio: LoadRatio,
+    d: f64,
+) -> f64 {
     let p = law.beta + 1.0;
     let scale = p / (law.c * (stress / young).powf(p) * ratio_factor(law, ratio));
     let f = |x: f64| x.powf(-law.alpha) * (1.0 - x).powf(p);
@@ -57,7 +65,11 @@ mod tests {
     #[test]
     fn simpson_against_a_closed_form() {
         // α = -1, β = 0: dN/dD = D (1-D) / (C σ/E); ∫0^0.5 D(1-D) dD = 1/12.
-        let law = L2r { alpha: -1.0, beta: 0.0, c: 2.0 };
+        let law = L2r {
+            alpha: -1.0,
+            beta: 0.0,
+            c: 2.0,
+        };
         let r = LoadRatio::new(-1.0).unwrap();
         let n = stress_cycles_to_damage(&law, 1.0, 4.0, r, 0.5);
         assert_relative_eq!(n, (1.0 / 12.0) / (2.0 * 0.25), max_relative = 1e-12);
@@ -65,10 +77,18 @@ mod tests {
 
     #[test]
     fn strain_life_is_the_inverse_of_damage() {
-        let law = L2r { alpha: -2.25, beta: 4.0, c: 5e16 };
+        let law = L2r {
+            alpha: -2.25,
+            beta: 4.0,
+            c: 5e16,
+        };
         let r = LoadRatio::new(0.5).unwrap();
         let n = strain_cycles_to_damage(&law, 1.25e-4, r, 0.5);
-        assert_relative_eq!(strain_damage_after(&law, 1.25e-4, r, n), 0.5, max_relative = 1e-13);
+        assert_relative_eq!(
+            strain_damage_after(&law, 1.25e-4, r, n),
+            0.5,
+            max_relative = 1e-13
+        );
         // g(0.5) = 1 - 0.5^5.
         assert_relative_eq!(ratio_factor(&law, r), 0.96875);
     }

@@ -76,7 +76,8 @@ pub struct ConvergenceRef {
 
 /// The references shipped with the crate.
 pub fn references() -> References {
-    toml::from_str(include_str!("../validation/references.toml")).expect("validation/references.toml is valid")
+    toml::from_str(include_str!("../validation/references.toml"))
+        .expect("validation/references.toml is valid")
 }
 
 /// Whether a check gates the suite.
@@ -108,7 +109,13 @@ pub struct Check {
 }
 
 impl Check {
-    fn relative(name: impl Into<String>, measured: f64, theory: f64, tol: f64, note: impl Into<String>) -> Self {
+    fn relative(
+        name: impl Into<String>,
+        measured: f64,
+        theory: f64,
+        tol: f64,
+        note: impl Into<String>,
+    ) -> Self {
         let ok = ((measured - theory) / theory).abs() <= tol;
         Self {
             name: name.into(),
@@ -133,7 +140,12 @@ impl Check {
         }
     }
 
-    fn at_least(name: impl Into<String>, measured: f64, bound: f64, note: impl Into<String>) -> Self {
+    fn at_least(
+        name: impl Into<String>,
+        measured: f64,
+        bound: f64,
+        note: impl Into<String>,
+    ) -> Self {
         let ok = measured >= bound;
         Self {
             name: name.into(),
@@ -146,7 +158,13 @@ impl Check {
         }
     }
 
-    fn within(name: impl Into<String>, measured: f64, lo: f64, hi: f64, note: impl Into<String>) -> Self {
+    fn within(
+        name: impl Into<String>,
+        measured: f64,
+        lo: f64,
+        hi: f64,
+        note: impl Into<String>,
+    ) -> Self {
         let ok = measured >= lo && measured <= hi;
         Self {
             name: name.into(),
@@ -172,15 +190,23 @@ pub fn strain_plate() -> Case {
 
 /// The bundled uncracked plate under imposed stress.
 pub fn stress_plate() -> Case {
-    Case::from_toml(include_str!("../cases/uncracked_plate_stress.toml")).expect("bundled case is valid")
+    Case::from_toml(include_str!("../cases/uncracked_plate_stress.toml"))
+        .expect("bundled case is valid")
 }
 
 /// Runs a case in memory.
 pub fn simulate(case: &Case) -> RunResult {
     let stop = AtomicBool::new(false);
-    run_case(case, &RunOptions { out: None, progress: false, interrupt: &stop })
-        .expect("validation case runs")
-        .1
+    run_case(
+        case,
+        &RunOptions {
+            out: None,
+            progress: false,
+            interrupt: &stop,
+        },
+    )
+    .expect("validation case runs")
+    .1
 }
 
 fn life(result: &RunResult) -> f64 {
@@ -193,8 +219,12 @@ fn mm(d: f64) -> String {
 
 /// Lattice counts of the article's plate (SPEC §1).
 pub fn lattice_counts() -> Vec<Check> {
-    let l = Lattice::rectangle(&PlateSpec { width: 0.080, height: 0.1178, diameter: 0.002 })
-        .expect("article plate");
+    let l = Lattice::rectangle(&PlateSpec {
+        width: 0.080,
+        height: 0.1178,
+        diameter: 0.002,
+    })
+    .expect("article plate");
     let exact = |name: &str, got: usize, want: usize| {
         let mut c = Check::relative(name, got as f64, want as f64, 0.0, "article §4.2");
         c.rule = "exact".into();
@@ -202,14 +232,28 @@ pub fn lattice_counts() -> Vec<Check> {
     };
     vec![
         exact("lattice 80 x 117.8 mm, d = 2 mm: rows", l.rows(), 69),
-        exact("lattice 80 x 117.8 mm, d = 2 mm: particles", l.particles.len(), 2726),
-        exact("lattice 80 x 117.8 mm, d = 2 mm: contacts", l.contacts.len(), 7961),
+        exact(
+            "lattice 80 x 117.8 mm, d = 2 mm: particles",
+            l.particles.len(),
+            2726,
+        ),
+        exact(
+            "lattice 80 x 117.8 mm, d = 2 mm: contacts",
+            l.contacts.len(),
+            7961,
+        ),
     ]
 }
 
 /// Life of the uncracked plate at each diameter (info) and its Richardson
 /// extrapolation from the two finest (gating), against `theory`.
-fn life_convergence(label: &str, base: &Case, diameters: &[f64], theory: f64, tol: f64) -> Vec<Check> {
+fn life_convergence(
+    label: &str,
+    base: &Case,
+    diameters: &[f64],
+    theory: f64,
+    tol: f64,
+) -> Vec<Check> {
     let mut checks = Vec::new();
     let mut lives = Vec::new();
     for &d in diameters {
@@ -230,7 +274,11 @@ fn life_convergence(label: &str, base: &Case, diameters: &[f64], theory: f64, to
     if let [(d1, n1), (d2, n2), ..] = sorted[..] {
         let extrapolated = (d2 * n1 - d1 * n2) / (d2 - d1);
         checks.push(Check::relative(
-            format!("{label}, d -> 0 (from {} and {}): cycles to E/E0 = 0.5", mm(d1), mm(d2)),
+            format!(
+                "{label}, d -> 0 (from {} and {}): cycles to E/E0 = 0.5",
+                mm(d1),
+                mm(d2)
+            ),
             extrapolated,
             theory,
             tol,
@@ -264,8 +312,19 @@ fn life_convergence(label: &str, base: &Case, diameters: &[f64], theory: f64, to
 pub fn strain_life(diameters: &[f64]) -> Vec<Check> {
     let r = references().strain_plate;
     let case = strain_plate();
-    let theory = theory::strain_cycles_to_damage(&case.damage, case.loading.amplitude, case.loading.ratio, 0.5);
-    life_convergence("imposed strain 1.25e-4, R = -1", &case, diameters, theory, r.tolerance)
+    let theory = theory::strain_cycles_to_damage(
+        &case.damage,
+        case.loading.amplitude,
+        case.loading.ratio,
+        0.5,
+    );
+    life_convergence(
+        "imposed strain 1.25e-4, R = -1",
+        &case,
+        diameters,
+        theory,
+        r.tolerance,
+    )
 }
 
 /// The same plate at R = 0.5.
@@ -274,8 +333,19 @@ pub fn ratio_life(diameters: &[f64]) -> Vec<Check> {
     let mut case = strain_plate();
     case.loading.ratio = LoadRatio::new(0.5).expect("R = 0.5");
     case.stop.max_cycles = 1000;
-    let theory = theory::strain_cycles_to_damage(&case.damage, case.loading.amplitude, case.loading.ratio, 0.5);
-    life_convergence("imposed strain 1.25e-4, R = 0.5", &case, diameters, theory, r.tolerance)
+    let theory = theory::strain_cycles_to_damage(
+        &case.damage,
+        case.loading.amplitude,
+        case.loading.ratio,
+        0.5,
+    );
+    life_convergence(
+        "imposed strain 1.25e-4, R = 0.5",
+        &case,
+        diameters,
+        theory,
+        r.tolerance,
+    )
 }
 
 /// The plate under imposed stress 1.25 MPa with the rigid platen (SPEC §3, §7).
@@ -289,7 +359,13 @@ pub fn stress_life(diameters: &[f64]) -> Vec<Check> {
         case.loading.ratio,
         0.5,
     );
-    life_convergence("imposed stress 1.25 MPa, R = -1", &case, diameters, theory, r.tolerance)
+    life_convergence(
+        "imposed stress 1.25 MPa, R = -1",
+        &case,
+        diameters,
+        theory,
+        r.tolerance,
+    )
 }
 
 /// Largest relative difference between the stiffness ratio of `jumped` at
@@ -315,7 +391,11 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
     let jumped = simulate(&case);
     case.solver.jump = false;
     let cycles = simulate(&case);
-    let label = format!("jump vs cycle by cycle, {} MPa, d = {}", stress / 1e6, mm(diameter));
+    let label = format!(
+        "jump vs cycle by cycle, {} MPa, d = {}",
+        stress / 1e6,
+        mm(diameter)
+    );
     let (lj, lc) = (life(&jumped), life(&cycles));
     let reference_at_stop = cycles_to_stiffness(&cycles.history, 0.5).unwrap_or(f64::NAN);
     vec![
@@ -325,7 +405,13 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
             r.min_solve_ratio,
             format!("{} / {} solves", cycles.solves, jumped.solves),
         ),
-        Check::relative(format!("{label}: life"), lj, reference_at_stop, r.life_tolerance, "vs cycle by cycle"),
+        Check::relative(
+            format!("{label}: life"),
+            lj,
+            reference_at_stop,
+            r.life_tolerance,
+            "vs cycle by cycle",
+        ),
         {
             let diff = curve_difference(&jumped.history, &cycles.history);
             let ok = diff <= r.curve_tolerance;
@@ -346,15 +432,37 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
 pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
     let mut entries: Vec<Box<dyn Fn() -> Vec<Check>>> = vec![
         Box::new(lattice_counts),
-        Box::new(move || strain_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
-        Box::new(move || ratio_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
-        Box::new(move || stress_life(if full { &[0.004, 0.002, 0.001] } else { &[0.004, 0.002] })),
+        Box::new(move || {
+            strain_life(if full {
+                &[0.004, 0.002, 0.001]
+            } else {
+                &[0.004, 0.002]
+            })
+        }),
+        Box::new(move || {
+            ratio_life(if full {
+                &[0.004, 0.002, 0.001]
+            } else {
+                &[0.004, 0.002]
+            })
+        }),
+        Box::new(move || {
+            stress_life(if full {
+                &[0.004, 0.002, 0.001]
+            } else {
+                &[0.004, 0.002]
+            })
+        }),
         Box::new(|| jump_against_cycles(0.004, 1.5e6)),
     ];
     if full {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
     }
-    let _ = writeln!(out, "{:<78} {:>14} {:>14} {:>9} {:>10}  {:<6} note", "check", "measured", "theory", "error", "rule", "result");
+    let _ = writeln!(
+        out,
+        "{:<78} {:>14} {:>14} {:>9} {:>10}  {:<6} note",
+        "check", "measured", "theory", "error", "rule", "result"
+    );
     let mut all = Vec::new();
     for entry in entries {
         for c in entry() {
@@ -363,7 +471,11 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
                 Gate::Pass(false) => "FAIL",
                 Gate::Info => "info",
             };
-            let err = if c.theory != 0.0 { format!("{:+.2} %", 100.0 * c.error()) } else { "-".into() };
+            let err = if c.theory != 0.0 {
+                format!("{:+.2} %", 100.0 * c.error())
+            } else {
+                "-".into()
+            };
             let _ = writeln!(
                 out,
                 "{:<78} {:>14.6} {:>14.6} {:>9} {:>10}  {:<6} {}",
@@ -373,7 +485,12 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         }
     }
     let failed = all.iter().filter(|c| !c.passed).count();
-    let _ = writeln!(out, "{} checks, {} failed", all.iter().filter(|c| c.gate != Gate::Info).count(), failed);
+    let _ = writeln!(
+        out,
+        "{} checks, {} failed",
+        all.iter().filter(|c| c.gate != Gate::Info).count(),
+        failed
+    );
     all
 }
 

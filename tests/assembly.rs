@@ -9,12 +9,36 @@ use demfat::material::{Elastic, Springs};
 use demfat::solver::quasi_static::QuasiStatic;
 
 fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
-    let l = Lattice::rectangle(&PlateSpec { width: 0.024, height: 0.03, diameter: 0.002 }).unwrap();
-    let law = ContactLaw { springs: Springs::from_elastic(Elastic { young: 30e9, poisson: 0.2 }, 0.002) };
-    let dofs = DofMap::new(&l, control, if control == Control::Strain { 1e-4 } else { 1e6 }, 0.002);
+    let l = Lattice::rectangle(&PlateSpec {
+        width: 0.024,
+        height: 0.03,
+        diameter: 0.002,
+    })
+    .unwrap();
+    let law = ContactLaw {
+        springs: Springs::from_elastic(
+            Elastic {
+                young: 30e9,
+                poisson: 0.2,
+            },
+            0.002,
+        ),
+    };
+    let dofs = DofMap::new(
+        &l,
+        control,
+        if control == Control::Strain {
+            1e-4
+        } else {
+            1e6
+        },
+        0.002,
+    );
     let solver = QuasiStatic::new(&l, dofs).unwrap();
     // A damage field that varies from contact to contact.
-    let factors: Vec<f64> = (0..l.contacts.len()).map(|c| 1.0 - 0.6 * ((c * 37 % 101) as f64 / 101.0)).collect();
+    let factors: Vec<f64> = (0..l.contacts.len())
+        .map(|c| 1.0 - 0.6 * ((c * 37 % 101) as f64 / 101.0))
+        .collect();
     (l, law, solver, factors)
 }
 
@@ -22,7 +46,10 @@ fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
 fn gradient(l: &Lattice, law: &ContactLaw, factors: &[f64], u: &[f64]) -> Vec<f64> {
     let mut g = vec![0.0; u.len()];
     for c in 0..l.contacts.len() {
-        let frame = ContactFrame { n: l.contacts.normal(demfat::ids::ContactId(c as u32)), radius: l.radius() };
+        let frame = ContactFrame {
+            n: l.contacts.normal(demfat::ids::ContactId(c as u32)),
+            radius: l.radius(),
+        };
         let (i, j) = (l.contacts.i[c].idx(), l.contacts.j[c].idx());
         let gc = law.gradient(&frame, 1.0 - factors[c], &gather(u, i, j));
         for k in 0..3 {
@@ -35,7 +62,15 @@ fn gradient(l: &Lattice, law: &ContactLaw, factors: &[f64], u: &[f64]) -> Vec<f6
 
 /// Expands a reduced vector to the full one with zero prescribed values.
 fn expand(slot: &[Slot], x: &[f64]) -> Vec<f64> {
-    slot.iter().map(|s| if let Slot::Free(r) = s { x[*r as usize] } else { 0.0 }).collect()
+    slot.iter()
+        .map(|s| {
+            if let Slot::Free(r) = s {
+                x[*r as usize]
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 /// Restricts a full gradient to the reduced rows (tied DOF are summed).
@@ -56,18 +91,34 @@ fn assembled_k_is_the_derivative_of_the_internal_forces() {
         solver.assemble(&l, &law, &factors);
         let n = solver.size();
         let slot = solver.dofs().slot.clone();
-        let x: Vec<f64> = (0..n).map(|k| 1e-6 * (((k * 7919) % 211) as f64 / 105.0 - 1.0)).collect();
-        let dir: Vec<f64> = (0..n).map(|k| 1e-7 * (((k * 104729) % 97) as f64 / 48.0 - 1.0)).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|k| 1e-6 * (((k * 7919) % 211) as f64 / 105.0 - 1.0))
+            .collect();
+        let dir: Vec<f64> = (0..n)
+            .map(|k| 1e-7 * (((k * 104729) % 97) as f64 / 48.0 - 1.0))
+            .collect();
         let h = 1.0;
         let plus: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a + h * b).collect();
         let minus: Vec<f64> = x.iter().zip(&dir).map(|(a, b)| a - h * b).collect();
-        let gp = restrict(&slot, &gradient(&l, &law, &factors, &expand(&slot, &plus)), n);
-        let gm = restrict(&slot, &gradient(&l, &law, &factors, &expand(&slot, &minus)), n);
+        let gp = restrict(
+            &slot,
+            &gradient(&l, &law, &factors, &expand(&slot, &plus)),
+            n,
+        );
+        let gm = restrict(
+            &slot,
+            &gradient(&l, &law, &factors, &expand(&slot, &minus)),
+            n,
+        );
         let kd = solver.multiply(&dir);
         let scale = kd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for r in 0..n {
             let fd = (gp[r] - gm[r]) / (2.0 * h);
-            assert!((fd - kd[r]).abs() <= 1e-9 * scale, "{control:?} row {r}: {fd} vs {}", kd[r]);
+            assert!(
+                (fd - kd[r]).abs() <= 1e-9 * scale,
+                "{control:?} row {r}: {fd} vs {}",
+                kd[r]
+            );
         }
     }
 }
@@ -89,13 +140,25 @@ fn cholesky_solves_the_reduced_system() {
         let kx = solver.multiply(&x);
         let f = solver.rhs();
         let norm = f.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let res = kx.iter().zip(f).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
-        assert!(res / norm < 1e-10, "{control:?}: relative residual {}", res / norm);
+        let res = kx
+            .iter()
+            .zip(f)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            res / norm < 1e-10,
+            "{control:?}: relative residual {}",
+            res / norm
+        );
         // The full gradient vanishes at every free DOF but the loaded ones.
         let g = restrict(&slot, &gradient(&l, &law, &factors, &u), n);
         let load = &solver.dofs().load;
         for r in 0..n {
-            assert!((g[r] - load[r]).abs() < 1e-8 * norm.max(1.0), "{control:?}: unbalanced row {r}");
+            assert!(
+                (g[r] - load[r]).abs() < 1e-8 * norm.max(1.0),
+                "{control:?}: unbalanced row {r}"
+            );
         }
         assert_eq!(solver.solves, 1);
     }
@@ -109,7 +172,15 @@ fn platen_carries_the_total_force() {
     let u = solver.solve(&l, &law, &factors).unwrap();
     let field = demfat::contact::ContactField::evaluate(&l, &law, &factors, &u);
     let reaction = demfat::boundary::top_reaction(&l, &field);
-    assert_relative_eq!(reaction, 1e6 * l.carrying_width() * 0.002, max_relative = 1e-9);
+    assert_relative_eq!(
+        reaction,
+        1e6 * l.carrying_width() * 0.002,
+        max_relative = 1e-9
+    );
     let p = solver.dofs().platen.unwrap() as usize;
-    assert_relative_eq!(solver.dofs().load[p], 1e6 * 0.022 * 0.002, max_relative = 1e-12);
+    assert_relative_eq!(
+        solver.dofs().load[p],
+        1e6 * 0.022 * 0.002,
+        max_relative = 1e-12
+    );
 }

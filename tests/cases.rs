@@ -34,7 +34,9 @@ fn bad_cases_fail_with_their_message() {
     for path in bad {
         let text = std::fs::read_to_string(&path).unwrap();
         let first = text.lines().next().unwrap();
-        let expected = first.strip_prefix("# error: ").unwrap_or_else(|| panic!("{}: no '# error:' line", path.display()));
+        let expected = first
+            .strip_prefix("# error: ")
+            .unwrap_or_else(|| panic!("{}: no '# error:' line", path.display()));
         let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
             .arg("run")
             .arg(&path)
@@ -45,7 +47,12 @@ fn bad_cases_fail_with_their_message() {
             .unwrap();
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert_eq!(run.status.code(), Some(2), "{}: {stderr}", path.display());
-        assert_eq!(stderr, format!("error: {}: {expected}\n", path.display()), "{}", path.display());
+        assert_eq!(
+            stderr,
+            format!("error: {}: {expected}\n", path.display()),
+            "{}",
+            path.display()
+        );
         assert!(run.stdout.is_empty(), "{}", path.display());
     }
     assert!(!out.join("history.csv").exists(), "a bad case wrote output");
@@ -59,6 +66,9 @@ fn missing_file_is_a_clean_error() {
         .unwrap();
     assert_eq!(run.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(stderr.starts_with("error: no/such/case.toml: cannot read the case file"), "{stderr}");
+    assert!(
+        stderr.starts_with("error: no/such/case.toml: cannot read the case file"),
+        "{stderr}"
+    );
     assert_eq!(stderr.lines().count(), 1);
 }

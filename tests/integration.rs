@@ -19,24 +19,43 @@ fn run_cli(case: &str, out: &std::path::Path) -> std::process::Output {
 fn bundled_case_writes_history_and_summary() {
     let out = std::env::temp_dir().join(format!("demfat-it-{}", std::process::id()));
     let run = run_cli("cases/uncracked_plate.toml", &out);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = history.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with("cycle,stiffness_ratio,damage_mean,damage_max,crack_length,broken,"));
     for col in ["solves", "reaction_n"] {
-        assert!(header.split(',').any(|c| c == col), "{col} missing from {header}");
+        assert!(
+            header.split(',').any(|c| c == col),
+            "{col} missing from {header}"
+        );
     }
     let first: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(first[0], "0");
     assert_eq!(first[1], "1");
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["stop_reason"], "stiffness_ratio");
     assert_eq!(summary["lattice"]["particles"], 2726);
     assert_eq!(summary["case"]["geometry"]["diameter"], 0.002);
     assert_eq!(summary["history_columns"]["crack_length"], "m");
     let rows = history.lines().count() - 1;
-    assert_eq!(summary["solves"].as_u64().unwrap(), history.lines().last().unwrap().split(',').nth(7).unwrap().parse::<u64>().unwrap());
+    assert_eq!(
+        summary["solves"].as_u64().unwrap(),
+        history
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(7)
+            .unwrap()
+            .parse::<u64>()
+            .unwrap()
+    );
     assert!(rows > 10);
     std::fs::remove_dir_all(&out).ok();
 }
@@ -70,7 +89,12 @@ fn cycle_by_cycle_follows_the_homogeneous_law_early() {
     assert_eq!(result.solves, 11);
     assert_eq!(result.history.len(), 11);
     for row in &result.history[1..] {
-        let d = demfat::theory::strain_damage_after(&case.damage, 1.25e-4, case.loading.ratio, row.cycle as f64);
+        let d = demfat::theory::strain_damage_after(
+            &case.damage,
+            1.25e-4,
+            case.loading.ratio,
+            row.cycle as f64,
+        );
         assert_relative_eq!(row.stiffness_ratio, 1.0 - d, max_relative = 1e-3);
         assert_eq!(row.solves, row.cycle + 1);
     }

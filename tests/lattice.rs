@@ -12,7 +12,12 @@ use demfat::solver::quasi_static::QuasiStatic;
 use demfat::tensor::Sym2;
 
 fn article_plate() -> Lattice {
-    Lattice::rectangle(&PlateSpec { width: 0.080, height: 0.1178, diameter: 0.002 }).unwrap()
+    Lattice::rectangle(&PlateSpec {
+        width: 0.080,
+        height: 0.1178,
+        diameter: 0.002,
+    })
+    .unwrap()
 }
 
 #[test]
@@ -26,7 +31,11 @@ fn article_lattice_counts() {
     assert_eq!(l.row(1).len(), 39);
     // 68 row gaps of 39 + 38 triangles, 3 pairs each.
     assert_eq!(l.pairs.len(), 68 * 77 * 3);
-    assert_relative_eq!(l.loaded_height(), 68.0 * 3f64.sqrt() / 2.0 * 0.002, max_relative = 1e-14);
+    assert_relative_eq!(
+        l.loaded_height(),
+        68.0 * 3f64.sqrt() / 2.0 * 0.002,
+        max_relative = 1e-14
+    );
     assert_relative_eq!(l.carrying_width(), 0.078, max_relative = 1e-12);
 }
 
@@ -81,9 +90,14 @@ fn rotated(strain: [f64; 3], angle: f64) -> Sym2 {
 fn uniform_strain_gives_exact_pair_strain_and_stress() {
     for poisson in [0.2, 1.0 / 3.0] {
         let l = article_plate();
-        let elastic = Elastic { young: 30e9, poisson };
+        let elastic = Elastic {
+            young: 30e9,
+            poisson,
+        };
         let t = l.diameter;
-        let law = ContactLaw { springs: Springs::from_elastic(elastic, t) };
+        let law = ContactLaw {
+            springs: Springs::from_elastic(elastic, t),
+        };
         let lattice_e = law.springs.lattice_elastic(t);
         let geometry = PairGeometry::new(&l);
         let cases = [
@@ -114,10 +128,16 @@ fn uniform_strain_gives_exact_pair_strain_and_stress() {
                 for p in 0..l.pairs.len() {
                     let (e, s) = (pairs.strain[p], pairs.stress[p]);
                     for (got, want) in [(e.xx, strain.xx), (e.yy, strain.yy), (e.xy, strain.xy)] {
-                        assert!((got - want).abs() < 1e-12 * 1e-4, "{name} ν={poisson} angle {angle}: strain {got} vs {want}");
+                        assert!(
+                            (got - want).abs() < 1e-12 * 1e-4,
+                            "{name} ν={poisson} angle {angle}: strain {got} vs {want}"
+                        );
                     }
                     for (got, want) in [(s.xx, expect.xx), (s.yy, expect.yy), (s.xy, expect.xy)] {
-                        assert!((got - want).abs() < 1e-9 * scale, "{name} ν={poisson} angle {angle}: stress {got} vs {want}");
+                        assert!(
+                            (got - want).abs() < 1e-9 * scale,
+                            "{name} ν={poisson} angle {angle}: stress {got} vs {want}"
+                        );
                     }
                 }
             }
@@ -130,11 +150,23 @@ fn principal_stresses_of_a_uniform_field_come_back() {
     // Uniaxial tension σ along 25°: every pair gives σ_I = σ, σ_II = 0 and
     // the equivalent strain σ / E0 (ν < 1/3: lattice constants exact).
     let l = article_plate();
-    let elastic = Elastic { young: 30e9, poisson: 0.25 };
-    let law = ContactLaw { springs: Springs::from_elastic(elastic, l.diameter) };
+    let elastic = Elastic {
+        young: 30e9,
+        poisson: 0.25,
+    };
+    let law = ContactLaw {
+        springs: Springs::from_elastic(elastic, l.diameter),
+    };
     let sigma = 2e6;
     let a = 25f64.to_radians();
-    let strain = rotated([sigma / elastic.young, -elastic.poisson * sigma / elastic.young, 0.0], a);
+    let strain = rotated(
+        [
+            sigma / elastic.young,
+            -elastic.poisson * sigma / elastic.young,
+            0.0,
+        ],
+        a,
+    );
     let np = l.particles.len();
     let mut u = vec![0.0; 3 * np];
     for k in 0..np {
@@ -144,7 +176,15 @@ fn principal_stresses_of_a_uniform_field_come_back() {
     }
     let n = l.contacts.len();
     let field = ContactField::evaluate(&l, &law, &vec![1.0; n], &u);
-    let pairs = PairField::evaluate(&l, &PairGeometry::new(&l), elastic, l.diameter, &vec![0.0; n], &vec![false; n], &field);
+    let pairs = PairField::evaluate(
+        &l,
+        &PairGeometry::new(&l),
+        elastic,
+        l.diameter,
+        &vec![0.0; n],
+        &vec![false; n],
+        &field,
+    );
     for p in 0..l.pairs.len() {
         let pr = pairs.stress[p].principal();
         assert_relative_eq!(pr.first, sigma, max_relative = 1e-9);
@@ -174,15 +214,28 @@ fn plate_interior_gives_e_and_nu_back() {
     // which equal the input for ν < 1/3 and differ by the kt clamp at 1/3.
     for poisson in [0.25, 1.0 / 3.0] {
         let l = article_plate();
-        let elastic = Elastic { young: 30e9, poisson };
-        let law = ContactLaw { springs: Springs::from_elastic(elastic, l.diameter) };
+        let elastic = Elastic {
+            young: 30e9,
+            poisson,
+        };
+        let law = ContactLaw {
+            springs: Springs::from_elastic(elastic, l.diameter),
+        };
         let want = law.springs.lattice_elastic(l.diameter);
         let dofs = DofMap::new(&l, Control::Strain, 1.25e-4, l.diameter);
         let mut solver = QuasiStatic::new(&l, dofs).unwrap();
         let n = l.contacts.len();
         let u = solver.solve(&l, &law, &vec![1.0; n]).unwrap();
         let field = ContactField::evaluate(&l, &law, &vec![1.0; n], &u);
-        let pairs = PairField::evaluate(&l, &PairGeometry::new(&l), elastic, l.diameter, &vec![0.0; n], &vec![false; n], &field);
+        let pairs = PairField::evaluate(
+            &l,
+            &PairGeometry::new(&l),
+            elastic,
+            l.diameter,
+            &vec![0.0; n],
+            &vec![false; n],
+            &field,
+        );
         let mut count = 0;
         for (p, apex) in l.pairs.apex.iter().enumerate() {
             let (x, y) = (l.particles.x[apex.idx()], l.particles.y[apex.idx()]);

@@ -5,12 +5,22 @@ use approx::assert_relative_eq;
 use demfat::validate::{self, Check, Gate};
 
 fn assert_gates_pass(checks: &[Check]) {
-    assert!(checks.iter().any(|c| c.gate != Gate::Info), "no gating check");
+    assert!(
+        checks.iter().any(|c| c.gate != Gate::Info),
+        "no gating check"
+    );
     for c in checks {
-        println!("{:<80} {:>14.6} {:>14.6} {:>10} {:?}", c.name, c.measured, c.theory, c.rule, c.gate);
+        println!(
+            "{:<80} {:>14.6} {:>14.6} {:>10} {:?}",
+            c.name, c.measured, c.theory, c.rule, c.gate
+        );
     }
     for c in checks {
-        assert!(c.passed, "{}: measured {} against {} ({})", c.name, c.measured, c.theory, c.rule);
+        assert!(
+            c.passed,
+            "{}: measured {} against {} ({})",
+            c.name, c.measured, c.theory, c.rule
+        );
     }
 }
 
@@ -18,7 +28,12 @@ fn assert_gates_pass(checks: &[Check]) {
 fn theory_reproduces_the_spec_numbers() {
     let r = validate::references();
     let strain = validate::strain_plate();
-    let n = demfat::theory::strain_cycles_to_damage(&strain.damage, strain.loading.amplitude, strain.loading.ratio, 0.5);
+    let n = demfat::theory::strain_cycles_to_damage(
+        &strain.damage,
+        strain.loading.amplitude,
+        strain.loading.ratio,
+        0.5,
+    );
     assert_relative_eq!(n, r.strain_plate.cycles_to_half, max_relative = 5e-5);
     let stress = validate::stress_plate();
     let n = demfat::theory::stress_cycles_to_damage(

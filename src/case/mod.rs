@@ -43,7 +43,11 @@ pub struct Geometry {
 impl Geometry {
     /// The plate for the lattice generator.
     pub fn plate(&self) -> PlateSpec {
-        PlateSpec { width: self.width, height: self.height, diameter: self.diameter }
+        PlateSpec {
+            width: self.width,
+            height: self.height,
+            diameter: self.diameter,
+        }
     }
 }
 
@@ -146,7 +150,8 @@ impl Case {
 
     /// Parses and validates the text of a case file.
     pub fn from_toml(text: &str) -> Result<Self, CaseError> {
-        let file: raw::CaseFile = toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
+        let file: raw::CaseFile =
+            toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
         Self::validate(file)
     }
 
@@ -160,7 +165,11 @@ impl Case {
             Some(t) => positive("geometry.thickness", t)?,
             None => g.diameter,
         };
-        let plate = PlateSpec { width: g.width, height: g.height, diameter: g.diameter };
+        let plate = PlateSpec {
+            width: g.width,
+            height: g.height,
+            diameter: g.diameter,
+        };
         if plate.full_row_len() < 2 || plate.row_count() < 2 {
             return Err(CaseError(format!(
                 "key 'geometry.diameter' = {}: must leave at least 2 rows of 2 discs in the {} x {} m plate",
@@ -205,7 +214,10 @@ impl Case {
         }
         finite("damage.beta", d.beta)?;
         if d.beta <= -1.0 {
-            return Err(CaseError(format!("key 'damage.beta' = {}: must be > -1", d.beta)));
+            return Err(CaseError(format!(
+                "key 'damage.beta' = {}: must be > -1",
+                d.beta
+            )));
         }
         positive("damage.c", d.c)?;
 
@@ -213,8 +225,14 @@ impl Case {
             Some(p) => Some(Paris {
                 c: positive("paris.c", p.c)?,
                 m: positive("paris.m", p.m)?,
-                threshold: p.threshold.map(|v| positive("paris.threshold", v)).transpose()?,
-                toughness: p.toughness.map(|v| positive("paris.toughness", v)).transpose()?,
+                threshold: p
+                    .threshold
+                    .map(|v| positive("paris.threshold", v))
+                    .transpose()?,
+                toughness: p
+                    .toughness
+                    .map(|v| positive("paris.toughness", v))
+                    .transpose()?,
             }),
             None => None,
         };
@@ -238,12 +256,17 @@ impl Case {
         if let Some(t) = s.rate_tolerance {
             jump_params.rate_tolerance = positive("solver.rate_tolerance", t)?;
         }
-        let time_step = s.time_step.map(|v| positive("solver.time_step", v)).transpose()?;
+        let time_step = s
+            .time_step
+            .map(|v| positive("solver.time_step", v))
+            .transpose()?;
         let damping = match s.damping {
             Some(c) => {
                 finite("solver.damping", c)?;
                 if c < 0.0 {
-                    return Err(CaseError(format!("key 'solver.damping' = {c}: must be >= 0")));
+                    return Err(CaseError(format!(
+                        "key 'solver.damping' = {c}: must be >= 0"
+                    )));
                 }
                 Some(c)
             }
@@ -252,16 +275,26 @@ impl Case {
 
         let st = &f.stop;
         if st.max_cycles < 1 {
-            return Err(CaseError(format!("key 'stop.max_cycles' = {}: must be >= 1", st.max_cycles)));
+            return Err(CaseError(format!(
+                "key 'stop.max_cycles' = {}: must be >= 1",
+                st.max_cycles
+            )));
         }
-        let stiffness_ratio =
-            st.stiffness_ratio.map(|v| in_open_unit("stop.stiffness_ratio", v)).transpose()?;
-        let crack_length = st.crack_length.map(|v| positive("stop.crack_length", v)).transpose()?;
+        let stiffness_ratio = st
+            .stiffness_ratio
+            .map(|v| in_open_unit("stop.stiffness_ratio", v))
+            .transpose()?;
+        let crack_length = st
+            .crack_length
+            .map(|v| positive("stop.crack_length", v))
+            .transpose()?;
 
         let o = f.output.clone().unwrap_or_default();
         let every = o.every.unwrap_or(1);
         if every < 1 {
-            return Err(CaseError(format!("key 'output.every' = {every}: must be >= 1")));
+            return Err(CaseError(format!(
+                "key 'output.every' = {every}: must be >= 1"
+            )));
         }
 
         Ok(Case {
@@ -272,14 +305,40 @@ impl Case {
                 thickness,
                 crack_half_length,
             },
-            material: Elastic { young: m.young, poisson: m.poisson },
+            material: Elastic {
+                young: m.young,
+                poisson: m.poisson,
+            },
             density,
-            damage: L2r { alpha: d.alpha, beta: d.beta, c: d.c },
+            damage: L2r {
+                alpha: d.alpha,
+                beta: d.beta,
+                c: d.c,
+            },
             paris,
-            loading: Loading { control: l.control, amplitude: l.amplitude, ratio, frequency: l.frequency },
-            solver: Solver { kind: s.kind, jump: s.jump, jump_params, time_step, damping },
-            stop: Stop { max_cycles: st.max_cycles as u64, stiffness_ratio, crack_length },
-            output: Output { every: every as u64, vtk: o.vtk.unwrap_or(false), plots: o.plots.unwrap_or(false) },
+            loading: Loading {
+                control: l.control,
+                amplitude: l.amplitude,
+                ratio,
+                frequency: l.frequency,
+            },
+            solver: Solver {
+                kind: s.kind,
+                jump: s.jump,
+                jump_params,
+                time_step,
+                damping,
+            },
+            stop: Stop {
+                max_cycles: st.max_cycles as u64,
+                stiffness_ratio,
+                crack_length,
+            },
+            output: Output {
+                every: every as u64,
+                vtk: o.vtk.unwrap_or(false),
+                plots: o.plots.unwrap_or(false),
+            },
         })
     }
 }
@@ -299,7 +358,10 @@ fn finite(key: &str, v: f64) -> Result<f64, CaseError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(CaseError(format!("key '{key}' = {}: must be a finite number", num(v))))
+        Err(CaseError(format!(
+            "key '{key}' = {}: must be a finite number",
+            num(v)
+        )))
     }
 }
 
@@ -317,7 +379,10 @@ fn in_open_unit(key: &str, v: f64) -> Result<f64, CaseError> {
     if v > 0.0 && v < 1.0 {
         Ok(v)
     } else {
-        Err(CaseError(format!("key '{key}' = {}: must lie in (0, 1)", num(v))))
+        Err(CaseError(format!(
+            "key '{key}' = {}: must lie in (0, 1)",
+            num(v)
+        )))
     }
 }
 
@@ -334,27 +399,53 @@ fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
         let rest = &msg[start..];
         Some(rest[..rest.find('`')?].to_string())
     };
-    let join = |t: &str, k: &str| if t.is_empty() { k.to_string() } else { format!("{t}.{k}") };
+    let join = |t: &str, k: &str| {
+        if t.is_empty() {
+            k.to_string()
+        } else {
+            format!("{t}.{k}")
+        }
+    };
     if let Some(key) = field("unknown field `") {
-        let expected = msg.split_once(", expected").map(|(_, e)| e.replace('`', "")).unwrap_or_default();
-        let expected = expected.trim().trim_start_matches("one of").trim().to_string();
+        let expected = msg
+            .split_once(", expected")
+            .map(|(_, e)| e.replace('`', ""))
+            .unwrap_or_default();
+        let expected = expected
+            .trim()
+            .trim_start_matches("one of")
+            .trim()
+            .to_string();
         // An unknown [table] header names its own path; a key joins its table.
         let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
-        let key = match table_at_span(text, line_start).filter(|_| text[line_start..].trim_start().starts_with('[')) {
+        let key = match table_at_span(text, line_start)
+            .filter(|_| text[line_start..].trim_start().starts_with('['))
+        {
             Some(header) => header,
             None => join(&table, &key),
         };
-        return CaseError(format!("line {line_no}: unknown key '{key}' (expected {expected})"));
+        return CaseError(format!(
+            "line {line_no}: unknown key '{key}' (expected {expected})"
+        ));
     }
     if let Some(key) = field("missing field `") {
         // The span covers the table that lacks the key.
         let key = join(&table_at_span(text, span.start).unwrap_or(table), &key);
-        let what = if TABLES.contains(&key.as_str()) { "table" } else { "key" };
+        let what = if TABLES.contains(&key.as_str()) {
+            "table"
+        } else {
+            "key"
+        };
         return CaseError(format!("missing {what} '{key}': it is required"));
     }
-    let is_value_error = ["invalid type", "invalid value", "unknown variant", "invalid length"]
-        .iter()
-        .any(|p| msg.starts_with(p));
+    let is_value_error = [
+        "invalid type",
+        "invalid value",
+        "unknown variant",
+        "invalid length",
+    ]
+    .iter()
+    .any(|p| msg.starts_with(p));
     match key_on_line(text, span.start) {
         Some(key) if is_value_error => {
             let key = join(&table, &key);
@@ -363,14 +454,18 @@ fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
         }
         Some(key) => {
             let key = join(&table, &key);
-            CaseError(format!("TOML syntax error at line {line_no} (key '{key}'): {msg}"))
+            CaseError(format!(
+                "TOML syntax error at line {line_no} (key '{key}'): {msg}"
+            ))
         }
         None => CaseError(format!("TOML syntax error at line {line_no}: {msg}")),
     }
 }
 
 /// The required tables of a case file.
-const TABLES: [&str; 6] = ["geometry", "material", "damage", "loading", "solver", "stop"];
+const TABLES: [&str; 6] = [
+    "geometry", "material", "damage", "loading", "solver", "stop",
+];
 
 /// The `[table]` header in force at byte `pos`.
 fn enclosing_table(text: &str, pos: usize) -> String {
@@ -378,7 +473,13 @@ fn enclosing_table(text: &str, pos: usize) -> String {
     for line in text[..pos.min(text.len())].lines() {
         let l = line.trim();
         if l.starts_with('[') && l.contains(']') {
-            table = l.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_string();
+            table = l
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
         }
     }
     table
@@ -389,7 +490,13 @@ fn table_at_span(text: &str, pos: usize) -> Option<String> {
     let rest = text.get(pos..)?.trim_start();
     if rest.starts_with('[') {
         let line = rest.lines().next()?;
-        return Some(line.trim_start_matches('[').split(']').next()?.trim().to_string());
+        return Some(
+            line.trim_start_matches('[')
+                .split(']')
+                .next()?
+                .trim()
+                .to_string(),
+        );
     }
     if pos == 0 {
         return Some(String::new());

@@ -12,7 +12,8 @@ use std::time::{Duration, Instant};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -111,7 +112,9 @@ impl QuasiStatic {
         }
         let slot_of = |row: usize, col: usize| -> u32 {
             let range = col_ptr[col]..col_ptr[col + 1];
-            let k = row_idx[range.clone()].binary_search(&row).expect("entry in pattern");
+            let k = row_idx[range.clone()]
+                .binary_search(&row)
+                .expect("entry in pattern");
             (range.start + k) as u32
         };
         let entry_slot = (0..cs.len())
@@ -186,7 +189,10 @@ impl QuasiStatic {
             if factor == 0.0 {
                 continue;
             }
-            let frame = ContactFrame { n: [cs.nx[c], cs.ny[c]], radius: r };
+            let frame = ContactFrame {
+                n: [cs.nx[c], cs.ny[c]],
+                radius: r,
+            };
             let k = law.stiffness(&frame, 1.0 - factor);
             let slots = &self.entry_slot[c];
             for (e, &s) in slots.iter().enumerate() {
@@ -237,7 +243,8 @@ impl QuasiStatic {
     pub fn factorize(&mut self) -> Result<(), SolveError> {
         let start = Instant::now();
         let n = self.size();
-        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let pattern =
+            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
         let a = SparseColMatRef::new(pattern, &self.values);
         let result = self.symbolic.factorize_numeric_llt(
             &mut self.factor,
@@ -252,7 +259,10 @@ impl QuasiStatic {
         match result {
             Ok(_) => Ok(()),
             Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
-                Err(SolveError::Singular { pivot: index, size: n })
+                Err(SolveError::Singular {
+                    pivot: index,
+                    size: n,
+                })
             }
         }
     }
