@@ -103,6 +103,22 @@ impl DofMap {
         }
     }
 
+    /// The same boundary conditions with the reduced rows renumbered:
+    /// row `r` becomes `new_index[r]`.
+    pub fn renumbered(&self, new_index: &[u32]) -> Self {
+        let mut out = self.clone();
+        for s in out.slot.iter_mut() {
+            if let Slot::Free(r) = s {
+                *r = new_index[*r as usize];
+            }
+        }
+        for (r, v) in self.load.iter().enumerate() {
+            out.load[new_index[r] as usize] = *v;
+        }
+        out.platen = self.platen.map(|p| new_index[p as usize]);
+        out
+    }
+
     /// Number of unknowns of the reduced system.
     pub fn free_count(&self) -> usize {
         self.load.len()

@@ -11,8 +11,9 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
     SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
@@ -50,6 +51,132 @@ pub struct SolveTimings {
     pub solve: Duration,
 }
 
+/// The reduced DOF of each contact's six DOF (`None` where prescribed).
+fn contact_dofs(lattice: &Lattice, dofs: &DofMap, c: usize) -> [Option<usize>; 6] {
+    let cs = &lattice.contacts;
+    let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+    let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
+    g.map(|k| match dofs.slot[k] {
+        Slot::Free(r) => Some(r as usize),
+        Slot::Fixed => None,
+    })
+}
+
+/// Compressed-column pattern of one triangle of K (the diagonal included),
+/// rows sorted in each column.
+fn build_pattern(lattice: &Lattice, dofs: &DofMap, side: Side) -> (Vec<usize>, Vec<usize>) {
+    let n = dofs.free_count();
+    let mut cols: Vec<Vec<usize>> = (0..n).map(|r| vec![r]).collect();
+    for c in 0..lattice.contacts.len() {
+        let g = contact_dofs(lattice, dofs, c);
+        for a in g.iter().flatten() {
+            for b in g.iter().flatten() {
+                match side {
+                    Side::Upper if a <= b => cols[*b].push(*a),
+                    Side::Lower if a >= b => cols[*b].push(*a),
+                    _ => {}
+                }
+            }
+        }
+    }
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0);
+    for col in cols.iter_mut() {
+        col.sort_unstable();
+        col.dedup();
+        row_idx.extend_from_slice(col);
+        col_ptr.push(row_idx.len());
+    }
+    (col_ptr, row_idx)
+}
+
+/// For each contact, where each of its 36 local stiffness entries goes in
+/// the value array of the stored triangle (`SKIP` when it goes nowhere).
+/// Entries whose two DOF map to the same reduced row (the platen) all add
+/// to the diagonal, as they must.
+fn entry_slots(lattice: &Lattice, dofs: &DofMap, col_ptr: &[usize], row_idx: &[usize], side: Side) -> Vec<[u32; 36]> {
+    let slot_of = |row: usize, col: usize| -> u32 {
+        let range = col_ptr[col]..col_ptr[col + 1];
+        let k = row_idx[range.clone()].binary_search(&row).expect("entry in pattern");
+        (range.start + k) as u32
+    };
+    (0..lattice.contacts.len())
+        .map(|c| {
+            let g = contact_dofs(lattice, dofs, c);
+            std::array::from_fn(|e| match (g[e / 6], g[e % 6]) {
+                (Some(a), Some(b)) if side == Side::Upper && a <= b => slot_of(a, b),
+                (Some(a), Some(b)) if side == Side::Lower && a >= b => slot_of(a, b),
+                _ => SKIP,
+            })
+        })
+        .collect()
+}
+
+/// Fill-reducing ordering of the reduced DOF: AMD on the graph whose nodes
+/// are the particles (and the platen), each node's DOF numbered together.
+/// Returns the new index of each reduced DOF.
+fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveError> {
+    let n = dofs.free_count();
+    let np = lattice.particles.len();
+    // Node of each reduced DOF: its particle, or `np` for the shared platen row.
+    let mut node_of = vec![usize::MAX; n];
+    for (k, s) in dofs.slot.iter().enumerate() {
+        if let Slot::Free(r) = s {
+            let node = if dofs.platen == Some(*r) { np } else { k / 3 };
+            node_of[*r as usize] = node;
+        }
+    }
+    let nodes = np + 1;
+    let mut cols: Vec<Vec<usize>> = (0..nodes).map(|v| vec![v]).collect();
+    let cs = &lattice.contacts;
+    for c in 0..cs.len() {
+        let g = contact_dofs(lattice, dofs, c);
+        for a in g.iter().flatten() {
+            for b in g.iter().flatten() {
+                let (na, nb) = (node_of[*a], node_of[*b]);
+                if na <= nb {
+                    cols[nb].push(na);
+                }
+            }
+        }
+    }
+    let mut col_ptr = vec![0usize];
+    let mut row_idx = Vec::new();
+    for col in cols.iter_mut() {
+        col.sort_unstable();
+        col.dedup();
+        row_idx.extend_from_slice(col);
+        col_ptr.push(row_idx.len());
+    }
+    let mut perm = vec![0usize; nodes];
+    let mut perm_inv = vec![0usize; nodes];
+    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(nodes, row_idx.len()))
+        .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+    amd::order(
+        &mut perm,
+        &mut perm_inv,
+        SymbolicSparseColMatRef::new_checked(nodes, nodes, &col_ptr, None, &row_idx),
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+    // DOF of each node, in increasing reduced index.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); nodes];
+    for (r, &node) in node_of.iter().enumerate() {
+        members[node].push(r);
+    }
+    let mut new_index = vec![0u32; n];
+    let mut next = 0u32;
+    for &node in &perm {
+        for &r in &members[node] {
+            new_index[r] = next;
+            next += 1;
+        }
+    }
+    Ok(new_index)
+}
+
 /// Position of an entry in the value array, or `SKIP`.
 const SKIP: u32 = u32::MAX;
 
@@ -57,6 +184,8 @@ const SKIP: u32 = u32::MAX;
 /// numeric buffers.
 pub struct QuasiStatic {
     dofs: DofMap,
+    /// Which triangle of K is stored.
+    side: Side,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     /// For each contact, the value slot of each of its 36 local entries (row-major).
@@ -74,67 +203,35 @@ pub struct QuasiStatic {
 
 impl QuasiStatic {
     /// Builds the pattern for `lattice` under the boundary conditions
-    /// `dofs` and analyses it symbolically.
+    /// `dofs`, orders it and analyses it symbolically.
+    ///
+    /// The fill-reducing ordering is AMD on the particle graph, each
+    /// particle's DOF kept together (blocks of 3 make dense supernodes), and
+    /// the reduced system is renumbered in that order once, so that each
+    /// numeric factorisation reads the values without permuting them.
     pub fn new(lattice: &Lattice, dofs: DofMap) -> Result<Self, SolveError> {
+        let dofs = dofs.renumbered(&node_ordering(lattice, &dofs)?);
         let n = dofs.free_count();
-        let cs = &lattice.contacts;
-        let global = |c: usize| -> [Option<usize>; 6] {
-            let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
-            let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
-            g.map(|k| match dofs.slot[k] {
-                Slot::Free(r) => Some(r as usize),
-                Slot::Fixed => None,
-            })
-        };
-        // Column-wise sets of rows (upper triangle, row <= col).
-        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for r in 0..n {
-            cols[r].push(r);
-        }
-        for c in 0..cs.len() {
-            let g = global(c);
-            for a in g.iter().flatten() {
-                for b in g.iter().flatten() {
-                    if a <= b {
-                        cols[*b].push(*a);
-                    }
-                }
-            }
-        }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for col in cols.iter_mut() {
-            col.sort_unstable();
-            col.dedup();
-            row_idx.extend_from_slice(col);
-            col_ptr.push(row_idx.len());
-        }
-        let slot_of = |row: usize, col: usize| -> u32 {
-            let range = col_ptr[col]..col_ptr[col + 1];
-            let k = row_idx[range.clone()]
-                .binary_search(&row)
-                .expect("entry in pattern");
-            (range.start + k) as u32
-        };
-        let entry_slot = (0..cs.len())
-            .map(|c| {
-                let g = global(c);
-                std::array::from_fn(|e| match (g[e / 6], g[e % 6]) {
-                    (Some(a), Some(b)) if a <= b => slot_of(a, b),
-                    _ => SKIP,
-                })
-            })
-            .collect();
-
+        let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Upper);
         let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         let symbolic = factorize_symbolic_cholesky(
             pattern,
             Side::Upper,
-            SymmetricOrdering::Amd,
+            SymmetricOrdering::Identity,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+        // The supernodal factorisation reads the lower triangle, the
+        // simplicial one the upper: store the side it reads.
+        let side = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(_) => Side::Lower,
+            SymbolicCholeskyRaw::Simplicial(_) => Side::Upper,
+        };
+        let (col_ptr, row_idx) = match side {
+            Side::Upper => (col_ptr, row_idx),
+            Side::Lower => build_pattern(lattice, &dofs, Side::Lower),
+        };
+        let entry_slot = entry_slots(lattice, &dofs, &col_ptr, &row_idx, side);
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
@@ -142,6 +239,7 @@ impl QuasiStatic {
         let mem = MemBuffer::try_new(req).map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
         let nnz = row_idx.len();
         Ok(Self {
+            side,
             factor: vec![0.0; symbolic.len_val()],
             values: vec![0.0; nnz],
             rhs: vec![0.0; n],
@@ -249,7 +347,7 @@ impl QuasiStatic {
         let result = self.symbolic.factorize_numeric_llt(
             &mut self.factor,
             a,
-            Side::Upper,
+            self.side,
             LltRegularization::default(),
             Par::Seq,
             MemStack::new(&mut self.mem),
