@@ -1,1 +1,55 @@
-fn main() {}
+//! Benchmarks of the quasi-static core on the article's plate (d = 2 mm):
+//! assembly, numeric factorisation, one cycle, and whole runs.
+//!
+//! `cargo bench --bench quasi_static` (criterion; results in target/criterion).
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use demfat::case::Case;
+use demfat::model::Model;
+use demfat::solver::quasi_static::QuasiStatic;
+use demfat::validate::{simulate, strain_plate, stress_plate};
+
+fn setup(case: &Case) -> (Model, QuasiStatic) {
+    let model = Model::from_case(case).unwrap();
+    let solver = QuasiStatic::new(&model.lattice, model.dofs(case)).unwrap();
+    (model, solver)
+}
+
+fn kernels(c: &mut Criterion) {
+    let case = strain_plate();
+    let (model, mut solver) = setup(&case);
+    let state = model.initial_state();
+    let factors = state.stiffness_factors();
+    let mut g = c.benchmark_group("d=2mm");
+    g.bench_function("symbolic analysis (ordering + pattern)", |b| {
+        b.iter(|| QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap())
+    });
+    g.bench_function("assembly", |b| b.iter(|| solver.assemble(&model.lattice, &model.law, black_box(&factors))));
+    solver.assemble(&model.lattice, &model.law, &factors);
+    g.bench_function("numeric factorisation", |b| b.iter(|| solver.factorize().unwrap()));
+    g.bench_function("triangular solves", |b| b.iter(|| solver.back_substitute()));
+    g.bench_function("one cycle (solve, pairs, damage rates)", |b| {
+        b.iter(|| model.evaluate(&mut solver, black_box(&state)).unwrap())
+    });
+    g.finish();
+}
+
+fn runs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("article plate d=2mm");
+    g.sample_size(10);
+    let mut strain = strain_plate();
+    g.bench_function("imposed strain to E/E0=0.5, jumps", |b| b.iter(|| simulate(&strain)));
+    strain.solver.jump = false;
+    g.bench_function("imposed strain to E/E0=0.5, cycle by cycle", |b| b.iter(|| simulate(&strain)));
+    let mut stress = stress_plate();
+    stress.stop.max_cycles = 350;
+    g.bench_function("imposed stress, 350 cycles, jumps", |b| b.iter(|| simulate(&stress)));
+    stress.solver.jump = false;
+    g.bench_function("imposed stress, 350 cycles, cycle by cycle", |b| b.iter(|| simulate(&stress)));
+    g.finish();
+}
+
+criterion_group!(benches, kernels, runs);
+criterion_main!(benches);

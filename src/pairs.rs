@@ -138,11 +138,10 @@ impl PairField {
     /// positive parts of the negated principal stresses):
     /// `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
     pub fn equivalent_strains(&self, p: usize, young: f64) -> (f64, f64) {
-        let pr = self.stress[p].principal();
+        let (first, second) = self.stress[p].principal_values();
         let modulus = young * (1.0 - self.damage[p]).max(MIN_STIFFNESS_FACTOR);
-        let plus = pr.first.max(0.0).hypot(pr.second.max(0.0)) / modulus;
-        let minus = (-pr.second).max(0.0).hypot((-pr.first).max(0.0)) / modulus;
-        (plus, minus)
+        let positive = |a: f64, b: f64| (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt();
+        (positive(first, second) / modulus, positive(-second, -first) / modulus)
     }
 }
 

@@ -51,17 +51,20 @@ impl Sym2 {
         self.xx * a[0] * a[0] + 2.0 * self.xy * a[0] * a[1] + self.yy * a[1] * a[1]
     }
 
+    /// Principal values `(σ_I, σ_II)`, `σ_I ≥ σ_II`, without the angle.
+    #[inline]
+    pub fn principal_values(&self) -> (f64, f64) {
+        let mean = 0.5 * (self.xx + self.yy);
+        let half = 0.5 * (self.xx - self.yy);
+        let radius = (half * half + self.xy * self.xy).sqrt();
+        (mean + radius, mean - radius)
+    }
+
     /// Principal values by Mohr's circle (SPEC §2):
     /// `(s_nn + s_tt)/2 ± sqrt(((s_nn - s_tt)/2)² + s_nt²)`.
     pub fn principal(&self) -> Principal {
-        let mean = 0.5 * (self.xx + self.yy);
-        let half = 0.5 * (self.xx - self.yy);
-        let radius = half.hypot(self.xy);
-        Principal {
-            first: mean + radius,
-            second: mean - radius,
-            angle: 0.5 * self.xy.atan2(half),
-        }
+        let (first, second) = self.principal_values();
+        Principal { first, second, angle: 0.5 * self.xy.atan2(0.5 * (self.xx - self.yy)) }
     }
 }
 
