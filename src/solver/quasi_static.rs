@@ -114,28 +114,27 @@ fn entry_slots(lattice: &Lattice, dofs: &DofMap, col_ptr: &[usize], row_idx: &[u
 }
 
 /// Fill-reducing ordering of the reduced DOF: AMD on the graph whose nodes
-/// are the particles (and the platen), each node's DOF numbered together.
-/// Returns the new index of each reduced DOF.
+/// are the particles, each particle's DOF numbered together, and the
+/// platen's row (coupled to the whole top row) last, where it adds one dense
+/// row to the factor instead of a clique. Returns the new index of each
+/// reduced DOF.
 fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveError> {
     let n = dofs.free_count();
     let np = lattice.particles.len();
-    // Node of each reduced DOF: its particle, or `np` for the shared platen row.
+    // Node of each reduced DOF: its particle, or `np` for the platen row.
     let mut node_of = vec![usize::MAX; n];
     for (k, s) in dofs.slot.iter().enumerate() {
         if let Slot::Free(r) = s {
-            let node = if dofs.platen == Some(*r) { np } else { k / 3 };
-            node_of[*r as usize] = node;
+            node_of[*r as usize] = if dofs.platen == Some(*r) { np } else { k / 3 };
         }
     }
-    let nodes = np + 1;
-    let mut cols: Vec<Vec<usize>> = (0..nodes).map(|v| vec![v]).collect();
-    let cs = &lattice.contacts;
-    for c in 0..cs.len() {
+    let mut cols: Vec<Vec<usize>> = (0..np).map(|v| vec![v]).collect();
+    for c in 0..lattice.contacts.len() {
         let g = contact_dofs(lattice, dofs, c);
         for a in g.iter().flatten() {
             for b in g.iter().flatten() {
                 let (na, nb) = (node_of[*a], node_of[*b]);
-                if na <= nb {
+                if na <= nb && nb < np {
                     cols[nb].push(na);
                 }
             }
@@ -149,26 +148,26 @@ fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveErro
         row_idx.extend_from_slice(col);
         col_ptr.push(row_idx.len());
     }
-    let mut perm = vec![0usize; nodes];
-    let mut perm_inv = vec![0usize; nodes];
-    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(nodes, row_idx.len()))
+    let mut perm = vec![0usize; np];
+    let mut perm_inv = vec![0usize; np];
+    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(np, row_idx.len()))
         .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
     amd::order(
         &mut perm,
         &mut perm_inv,
-        SymbolicSparseColMatRef::new_checked(nodes, nodes, &col_ptr, None, &row_idx),
+        SymbolicSparseColMatRef::new_checked(np, np, &col_ptr, None, &row_idx),
         amd::Control::default(),
         MemStack::new(&mut mem),
     )
     .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
     // DOF of each node, in increasing reduced index.
-    let mut members: Vec<Vec<usize>> = vec![Vec::new(); nodes];
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); np + 1];
     for (r, &node) in node_of.iter().enumerate() {
         members[node].push(r);
     }
     let mut new_index = vec![0u32; n];
     let mut next = 0u32;
-    for &node in &perm {
+    for node in perm.iter().copied().chain(std::iter::once(np)) {
         for &r in &members[node] {
             new_index[r] = next;
             next += 1;
