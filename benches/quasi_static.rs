@@ -26,9 +26,13 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("symbolic analysis (ordering + pattern)", |b| {
         b.iter(|| QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap())
     });
-    g.bench_function("assembly", |b| b.iter(|| solver.assemble(&model.lattice, &model.law, black_box(&factors))));
+    g.bench_function("assembly", |b| {
+        b.iter(|| solver.assemble(&model.lattice, &model.law, black_box(&factors)))
+    });
     solver.assemble(&model.lattice, &model.law, &factors);
-    g.bench_function("numeric factorisation", |b| b.iter(|| solver.factorize().unwrap()));
+    g.bench_function("numeric factorisation", |b| {
+        b.iter(|| solver.factorize().unwrap())
+    });
     g.bench_function("triangular solves", |b| b.iter(|| solver.back_substitute()));
     g.bench_function("one cycle (solve, pairs, damage rates)", |b| {
         b.iter(|| model.evaluate(&mut solver, black_box(&state)).unwrap())
@@ -40,14 +44,22 @@ fn runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("article plate d=2mm");
     g.sample_size(10);
     let mut strain = strain_plate();
-    g.bench_function("imposed strain to E/E0=0.5, jumps", |b| b.iter(|| simulate(&strain)));
+    g.bench_function("imposed strain to E/E0=0.5, jumps", |b| {
+        b.iter(|| simulate(&strain))
+    });
     strain.solver.jump = false;
-    g.bench_function("imposed strain to E/E0=0.5, cycle by cycle", |b| b.iter(|| simulate(&strain)));
+    g.bench_function("imposed strain to E/E0=0.5, cycle by cycle", |b| {
+        b.iter(|| simulate(&strain))
+    });
     let mut stress = stress_plate();
     stress.stop.max_cycles = 350;
-    g.bench_function("imposed stress, 350 cycles, jumps", |b| b.iter(|| simulate(&stress)));
+    g.bench_function("imposed stress, 350 cycles, jumps", |b| {
+        b.iter(|| simulate(&stress))
+    });
     stress.solver.jump = false;
-    g.bench_function("imposed stress, 350 cycles, cycle by cycle", |b| b.iter(|| simulate(&stress)));
+    g.bench_function("imposed stress, 350 cycles, cycle by cycle", |b| {
+        b.iter(|| simulate(&stress))
+    });
     g.finish();
 }
 

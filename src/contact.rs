@@ -234,16 +234,16 @@ impl ContactField {
     }
 }
 
+/// Indices in the full DOF vector (3 per particle: ux, uy, θ) of the six
+/// DOF of the contact between particles `i` and `j`.
+#[inline]
+pub fn dof_indices(i: usize, j: usize) -> [usize; 6] {
+    [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2]
+}
+
 /// The six DOF of the contact between particles `i` and `j` from the full
-/// displacement vector (3 per particle).
+/// displacement vector.
 #[inline]
 pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
-    [
-        u[3 * i],
-        u[3 * i + 1],
-        u[3 * i + 2],
-        u[3 * j],
-        u[3 * j + 1],
-        u[3 * j + 2],
-    ]
+    dof_indices(i, j).map(|k| u[k])
 }

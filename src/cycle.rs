@@ -5,11 +5,12 @@
 //! A history row with `cycle = N` is the state after N completed cycles
 //! (N = 0: undamaged). Cycle by cycle, the damage is held at its
 //! start-of-cycle value during the cycle: one solve per cycle. With jumps,
-//! each step of ΔN cycles predicts `Y + ΔN y0`, solves there, and corrects
-//! with the mean of the two rates (Heun); the step is halved when the
-//! controlling contact's rate moved by more than the rate tolerance. A jump
-//! of one cycle is a plain cycle-by-cycle step, so both modes agree wherever
-//! the controller cannot jump (at the start, around contact failures).
+//! each step of ΔN cycles advances Y with the second-order Adams-Bashforth
+//! formula (the rates of this state and of the previous one), solves there,
+//! and is redone shorter when the controlling contact's rate moved by more
+//! than the rate tolerance: one solve per accepted step. A jump of one cycle
+//! is a plain cycle-by-cycle step, so both modes agree wherever the
+//! controller cannot jump (at the start, around contact failures).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -157,6 +158,7 @@ pub fn run(
     let mut history = Vec::new();
     let mut cycle = 0u64;
     let mut step = 0u64;
+    let mut previous: Option<PreviousStep> = None;
     let stop = loop {
         let (damage_mean, damage_max) = state.damage_stats();
         let row = HistoryRow {
@@ -195,21 +197,34 @@ pub fn run(
             .jump
             .then(|| jump::choose(l2r, &state, &peak.rates, &settings.jump_params, remaining))
             .filter(|j| j.cycles > 1);
-        if let Some(choice) = choice {
-            let (next, cycles) =
-                heun_step(model, solver, &state, &peak, choice, &settings.jump_params)?;
-            state = next;
-            step = cycles;
-        } else {
-            // One cycle with the damage held at its start-of-cycle value.
-            let rates = &peak.rates;
-            for c in 0..state.y.len() {
-                state.set_y(l2r, c, state.y[c] + rates[c]);
+        let (next, next_peak, cycles) = match choice {
+            Some(choice) => two_step(
+                model,
+                solver,
+                &state,
+                &peak,
+                previous.as_ref(),
+                choice,
+                &settings.jump_params,
+            )?,
+            None => {
+                // One cycle with the damage held at its start-of-cycle value.
+                let mut next = state.clone();
+                for c in 0..next.y.len() {
+                    next.set_y(l2r, c, state.y[c] + peak.rates[c]);
+                }
+                let next_peak = model.evaluate(solver, &next)?;
+                (next, next_peak, 1)
             }
-            step = 1;
-        }
+        };
+        previous = Some(PreviousStep {
+            rates: std::mem::take(&mut peak.rates),
+            cycles,
+        });
+        state = next;
+        peak = next_peak;
+        step = cycles;
         cycle += step;
-        peak = model.evaluate(solver, &state)?;
     };
     Ok(RunResult {
         history,
@@ -220,25 +235,46 @@ pub fn run(
     })
 }
 
-/// One jump of `choice.cycles` (or fewer) cycles with Heun's predictor-corrector.
-/// Returns the corrected state and the cycles jumped.
-fn heun_step(
+/// Rates at the start of the last accepted step and its length, for the
+/// two-step scheme.
+struct PreviousStep {
+    rates: Vec<f64>,
+    cycles: u64,
+}
+
+/// One jump of `choice.cycles` (or fewer) cycles with the variable-step
+/// Adams-Bashforth scheme of second order: with `r = ΔN / ΔN_prev`,
+/// `Y += ΔN ((1 + r/2) y_n - (r/2) y_(n-1))` (forward Euler on the first
+/// jump), each contact's increment kept ≥ 0. The solve at the end state gives
+/// the next rates; when the controlling contact's rate moved by more than the
+/// rate tolerance, the jump is redone with half the cycles. Returns the new
+/// state, its solved peak and the cycles jumped.
+fn two_step(
     model: &Model,
     solver: &mut QuasiStatic,
     state: &DamageState,
     peak: &Peak,
+    previous: Option<&PreviousStep>,
     choice: jump::Jump,
     params: &JumpParams,
-) -> Result<(DamageState, u64), SolveError> {
+) -> Result<(DamageState, Peak, u64), SolveError> {
     let l2r = &model.l2r;
     let y0 = &peak.rates;
     let mut cycles = choice.cycles;
     loop {
-        let mut predicted = state.clone();
+        let h = cycles as f64;
+        let mut next = state.clone();
         for c in 0..y0.len() {
-            predicted.set_y(l2r, c, state.y[c] + cycles as f64 * y0[c]);
+            let slope = match previous {
+                Some(p) => {
+                    let r = h / p.cycles as f64;
+                    (1.0 + 0.5 * r) * y0[c] - 0.5 * r * p.rates[c]
+                }
+                None => y0[c],
+            };
+            next.set_y(l2r, c, state.y[c] + (h * slope).max(0.0));
         }
-        let end = model.evaluate(solver, &predicted)?;
+        let end = model.evaluate(solver, &next)?;
         if cycles > 1 {
             if let Some(c) = choice.controlling {
                 let (a, b) = (y0[c.idx()], end.rates[c.idx()]);
@@ -248,14 +284,6 @@ fn heun_step(
                 }
             }
         }
-        let mut corrected = state.clone();
-        for c in 0..y0.len() {
-            corrected.set_y(
-                l2r,
-                c,
-                state.y[c] + 0.5 * cycles as f64 * (y0[c] + end.rates[c]),
-            );
-        }
-        return Ok((corrected, cycles));
+        return Ok((next, end, cycles));
     }
 }

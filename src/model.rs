@@ -107,9 +107,10 @@ impl Model {
             .plus
             .iter()
             .zip(&strains.minus)
-            .zip(&state.broken)
-            .map(|((p, m), b)| {
-                if *b {
+            .enumerate()
+            .map(|(c, (p, m))| {
+                // Broken and fully damaged contacts accumulate no more damage.
+                if state.broken[c] || state.damage[c] >= 1.0 {
                     0.0
                 } else {
                     self.l2r.cycle_increment(*p, *m, self.ratio)

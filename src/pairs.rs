@@ -141,7 +141,10 @@ impl PairField {
         let (first, second) = self.stress[p].principal_values();
         let modulus = young * (1.0 - self.damage[p]).max(MIN_STIFFNESS_FACTOR);
         let positive = |a: f64, b: f64| (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt();
-        (positive(first, second) / modulus, positive(-second, -first) / modulus)
+        (
+            positive(first, second) / modulus,
+            positive(-second, -first) / modulus,
+        )
     }
 }
 

@@ -64,7 +64,11 @@ impl Sym2 {
     /// `(s_nn + s_tt)/2 ± sqrt(((s_nn - s_tt)/2)² + s_nt²)`.
     pub fn principal(&self) -> Principal {
         let (first, second) = self.principal_values();
-        Principal { first, second, angle: 0.5 * self.xy.atan2(0.5 * (self.xx - self.yy)) }
+        Principal {
+            first,
+            second,
+            angle: 0.5 * self.xy.atan2(0.5 * (self.xx - self.yy)),
+        }
     }
 }
 

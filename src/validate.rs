@@ -15,7 +15,6 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Deserialize;
 
-use crate::boundary::Control;
 use crate::case::Case;
 use crate::cycle::{cycles_to_stiffness, HistoryRow, RunResult};
 use crate::damage::LoadRatio;
@@ -492,12 +491,4 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         failed
     );
     all
-}
-
-/// The control a case uses, for labels.
-pub fn control_name(c: Control) -> &'static str {
-    match c {
-        Control::Strain => "imposed strain",
-        Control::Stress => "imposed stress",
-    }
 }

@@ -13,14 +13,14 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::boundary::{DofMap, Slot};
-use crate::contact::{ContactFrame, ContactLaw};
+use crate::contact::{dof_indices, ContactFrame, ContactLaw};
 use crate::lattice::Lattice;
 
 /// Why a solve failed.
@@ -55,8 +55,7 @@ pub struct SolveTimings {
 fn contact_dofs(lattice: &Lattice, dofs: &DofMap, c: usize) -> [Option<usize>; 6] {
     let cs = &lattice.contacts;
     let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
-    let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
-    g.map(|k| match dofs.slot[k] {
+    dof_indices(i, j).map(|k| match dofs.slot[k] {
         Slot::Free(r) => Some(r as usize),
         Slot::Fixed => None,
     })
@@ -95,10 +94,18 @@ fn build_pattern(lattice: &Lattice, dofs: &DofMap, side: Side) -> (Vec<usize>, V
 /// the value array of the stored triangle (`SKIP` when it goes nowhere).
 /// Entries whose two DOF map to the same reduced row (the platen) all add
 /// to the diagonal, as they must.
-fn entry_slots(lattice: &Lattice, dofs: &DofMap, col_ptr: &[usize], row_idx: &[usize], side: Side) -> Vec<[u32; 36]> {
+fn entry_slots(
+    lattice: &Lattice,
+    dofs: &DofMap,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    side: Side,
+) -> Vec<[u32; 36]> {
     let slot_of = |row: usize, col: usize| -> u32 {
         let range = col_ptr[col]..col_ptr[col + 1];
-        let k = row_idx[range.clone()].binary_search(&row).expect("entry in pattern");
+        let k = row_idx[range.clone()]
+            .binary_search(&row)
+            .expect("entry in pattern");
         (range.start + k) as u32
     };
     (0..lattice.contacts.len())
@@ -299,7 +306,7 @@ impl QuasiStatic {
             }
             // Prescribed displacements move to the right-hand side.
             let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
-            let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
+            let g = dof_indices(i, j);
             for b in 0..6 {
                 let ub = self.dofs.prescribed[g[b]];
                 if ub == 0.0 || self.dofs.slot[g[b]] != Slot::Fixed {
