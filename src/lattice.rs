@@ -180,9 +180,9 @@ impl Lattice {
             return Err(LatticeError::TooSmall { rows, per_row: n });
         }
         let dy = row_spacing(d);
-        let row_len = |row: usize| if row % 2 == 0 { n } else { n - 1 };
+        let row_len = |row: usize| if row.is_multiple_of(2) { n } else { n - 1 };
         let x_of = |row: usize, k: usize| {
-            if row % 2 == 0 {
+            if row.is_multiple_of(2) {
                 r + k as f64 * d
             } else {
                 d + k as f64 * d
@@ -235,7 +235,7 @@ impl Lattice {
                 add(at(row, k), at(row, k + 1), &mut contacts);
             }
             if row + 1 < rows {
-                let (odd, even) = if row % 2 == 0 {
+                let (odd, even) = if row.is_multiple_of(2) {
                     (row + 1, row)
                 } else {
                     (row, row + 1)
@@ -257,7 +257,7 @@ impl Lattice {
         // Triangles in each row gap: (E_k, E_k+1, O_k) and (O_k, O_k+1, E_k+1).
         let mut pairs = Pairs::default();
         for row in 0..rows - 1 {
-            let (odd, even) = if row % 2 == 0 {
+            let (odd, even) = if row.is_multiple_of(2) {
                 (row + 1, row)
             } else {
                 (row, row + 1)
