@@ -112,3 +112,42 @@ fn jumps_land_on_max_cycles() {
     assert_eq!(result.stop, demfat::cycle::StopReason::MaxCycles);
     assert!(result.solves < 77);
 }
+
+#[cfg(unix)]
+#[test]
+fn interrupt_keeps_what_was_written() {
+    // SIGINT during a long cycle-by-cycle run: exit 130, a complete history
+    // up to the last solved state, and a summary that says so.
+    let dir = std::env::temp_dir().join(format!("demfat-int-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/uncracked_plate_stress.toml")).unwrap();
+    case = case.replace("jump = true", "jump = false");
+    let path = dir.join("long.toml");
+    std::fs::write(&path, case).unwrap();
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .spawn()
+        .unwrap();
+    let history = out.join("history.csv");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::fs::read_to_string(&history).map_or(0, |h| h.lines().count()) < 6 {
+        assert!(std::time::Instant::now() < deadline, "no progress");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stop_reason"], "interrupted");
+    let text = std::fs::read_to_string(&history).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len() as u64, summary["cycles"].as_u64().unwrap() + 1);
+    assert!(rows.iter().all(|r| r.split(',').count() == 10));
+    std::fs::remove_dir_all(&dir).ok();
+}
