@@ -108,6 +108,25 @@ pub struct Check {
 }
 
 impl Check {
+    fn new(
+        name: impl Into<String>,
+        measured: f64,
+        theory: f64,
+        rule: String,
+        gate: Gate,
+        note: impl Into<String>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            measured,
+            theory,
+            rule,
+            passed: gate != Gate::Pass(false),
+            gate,
+            note: note.into(),
+        }
+    }
+
     fn relative(
         name: impl Into<String>,
         measured: f64,
@@ -116,27 +135,18 @@ impl Check {
         note: impl Into<String>,
     ) -> Self {
         let ok = ((measured - theory) / theory).abs() <= tol;
-        Self {
-            name: name.into(),
+        Self::new(
+            name,
             measured,
             theory,
-            rule: format!("±{} %", tol * 100.0),
-            gate: Gate::Pass(ok),
-            note: note.into(),
-            passed: ok,
-        }
+            format!("±{} %", tol * 100.0),
+            Gate::Pass(ok),
+            note,
+        )
     }
 
     fn info(name: impl Into<String>, measured: f64, theory: f64, note: impl Into<String>) -> Self {
-        Self {
-            name: name.into(),
-            measured,
-            theory,
-            rule: "info".into(),
-            gate: Gate::Info,
-            note: note.into(),
-            passed: true,
-        }
+        Self::new(name, measured, theory, "info".into(), Gate::Info, note)
     }
 
     fn at_least(
@@ -145,16 +155,31 @@ impl Check {
         bound: f64,
         note: impl Into<String>,
     ) -> Self {
-        let ok = measured >= bound;
-        Self {
-            name: name.into(),
+        Self::new(
+            name,
             measured,
-            theory: bound,
-            rule: format!("≥ {bound}"),
-            gate: Gate::Pass(ok),
-            note: note.into(),
-            passed: ok,
-        }
+            bound,
+            format!("≥ {bound}"),
+            Gate::Pass(measured >= bound),
+            note,
+        )
+    }
+
+    fn at_most(
+        name: impl Into<String>,
+        measured: f64,
+        bound: f64,
+        rule: String,
+        note: impl Into<String>,
+    ) -> Self {
+        Self::new(
+            name,
+            measured,
+            0.0,
+            rule,
+            Gate::Pass(measured <= bound),
+            note,
+        )
     }
 
     fn within(
@@ -165,15 +190,14 @@ impl Check {
         note: impl Into<String>,
     ) -> Self {
         let ok = measured >= lo && measured <= hi;
-        Self {
-            name: name.into(),
+        Self::new(
+            name,
             measured,
-            theory: 0.5 * (lo + hi),
-            rule: format!("in [{lo}, {hi}]"),
-            gate: Gate::Pass(ok),
-            note: note.into(),
-            passed: ok,
-        }
+            0.5 * (lo + hi),
+            format!("in [{lo}, {hi}]"),
+            Gate::Pass(ok),
+            note,
+        )
     }
 
     /// Relative deviation from the theory.
@@ -411,19 +435,13 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
             r.life_tolerance,
             "vs cycle by cycle",
         ),
-        {
-            let diff = curve_difference(&jumped.history, &cycles.history);
-            let ok = diff <= r.curve_tolerance;
-            Check {
-                name: format!("{label}: stiffness curve, largest difference"),
-                measured: diff,
-                theory: 0.0,
-                rule: format!("≤ {} %", r.curve_tolerance * 100.0),
-                gate: Gate::Pass(ok),
-                note: format!("at every jumped row, life cycle by cycle {lc:.1}"),
-                passed: ok,
-            }
-        },
+        Check::at_most(
+            format!("{label}: stiffness curve, largest difference"),
+            curve_difference(&jumped.history, &cycles.history),
+            r.curve_tolerance,
+            format!("≤ {} %", r.curve_tolerance * 100.0),
+            format!("at every jumped row, life cycle by cycle {lc:.1}"),
+        ),
     ]
 }
 

@@ -120,7 +120,11 @@ fn interrupt_keeps_what_was_written() {
     // up to the last solved state, and a summary that says so.
     let dir = std::env::temp_dir().join(format!("demfat-int-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/uncracked_plate_stress.toml")).unwrap();
+    let mut case = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/uncracked_plate_stress.toml"
+    ))
+    .unwrap();
     case = case.replace("jump = true", "jump = false");
     let path = dir.join("long.toml");
     std::fs::write(&path, case).unwrap();
@@ -139,11 +143,16 @@ fn interrupt_keeps_what_was_written() {
         assert!(std::time::Instant::now() < deadline, "no progress");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let kill = Command::new("kill").arg("-INT").arg(child.id().to_string()).status().unwrap();
+    let kill = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
     assert!(kill.success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["stop_reason"], "interrupted");
     let text = std::fs::read_to_string(&history).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();

@@ -11,6 +11,34 @@ use demfat::pairs::{ContactStrains, PairField, PairGeometry};
 use demfat::solver::quasi_static::QuasiStatic;
 use demfat::tensor::Sym2;
 
+/// The affine field u = (ε + ω) x with the particles turning by ω.
+fn affine(l: &Lattice, strain: Sym2, spin: f64) -> Vec<f64> {
+    let np = l.particles.len();
+    let mut u = vec![0.0; 3 * np];
+    for k in 0..np {
+        let (x, y) = (l.particles.x[k], l.particles.y[k]);
+        u[3 * k] = strain.xx * x + strain.xy * y - spin * y;
+        u[3 * k + 1] = strain.xy * x + strain.yy * y + spin * x;
+        u[3 * k + 2] = spin;
+    }
+    u
+}
+
+/// Pair field of the undamaged lattice for the full displacement vector `u`.
+fn pairs_of_field(l: &Lattice, law: &ContactLaw, elastic: Elastic, u: &[f64]) -> PairField {
+    let n = l.contacts.len();
+    let field = ContactField::evaluate(l, law, &vec![1.0; n], u);
+    PairField::evaluate(
+        l,
+        &PairGeometry::new(l),
+        elastic,
+        l.diameter,
+        &vec![0.0; n],
+        &vec![false; n],
+        &field,
+    )
+}
+
 fn article_plate() -> Lattice {
     Lattice::rectangle(&PlateSpec {
         width: 0.080,
@@ -99,7 +127,6 @@ fn uniform_strain_gives_exact_pair_strain_and_stress() {
             springs: Springs::from_elastic(elastic, t),
         };
         let lattice_e = law.springs.lattice_elastic(t);
-        let geometry = PairGeometry::new(&l);
         let cases = [
             ("uniaxial", [1e-4, 0.0, 0.0]),
             ("biaxial", [1e-4, -3e-5, 0.0]),
@@ -110,19 +137,7 @@ fn uniform_strain_gives_exact_pair_strain_and_stress() {
             for angle in [0.0, 0.3, 1.234, -2.1] {
                 let strain = rotated(components, angle);
                 let spin = 3e-5; // a rigid rotation on top: particles turn with it
-                let np = l.particles.len();
-                let mut u = vec![0.0; 3 * np];
-                for k in 0..np {
-                    let (x, y) = (l.particles.x[k], l.particles.y[k]);
-                    u[3 * k] = strain.xx * x + strain.xy * y - spin * y;
-                    u[3 * k + 1] = strain.xy * x + strain.yy * y + spin * x;
-                    u[3 * k + 2] = spin;
-                }
-                let factors = vec![1.0; l.contacts.len()];
-                let field = ContactField::evaluate(&l, &law, &factors, &u);
-                let zeros = vec![0.0; l.contacts.len()];
-                let broken = vec![false; l.contacts.len()];
-                let pairs = PairField::evaluate(&l, &geometry, elastic, t, &zeros, &broken, &field);
+                let pairs = pairs_of_field(&l, &law, elastic, &affine(&l, strain, spin));
                 let expect = lattice_stress(lattice_e, strain);
                 let scale = expect.xx.abs().max(expect.yy.abs()).max(expect.xy.abs());
                 for p in 0..l.pairs.len() {
@@ -167,24 +182,8 @@ fn principal_stresses_of_a_uniform_field_come_back() {
         ],
         a,
     );
-    let np = l.particles.len();
-    let mut u = vec![0.0; 3 * np];
-    for k in 0..np {
-        let (x, y) = (l.particles.x[k], l.particles.y[k]);
-        u[3 * k] = strain.xx * x + strain.xy * y;
-        u[3 * k + 1] = strain.xy * x + strain.yy * y;
-    }
     let n = l.contacts.len();
-    let field = ContactField::evaluate(&l, &law, &vec![1.0; n], &u);
-    let pairs = PairField::evaluate(
-        &l,
-        &PairGeometry::new(&l),
-        elastic,
-        l.diameter,
-        &vec![0.0; n],
-        &vec![false; n],
-        &field,
-    );
+    let pairs = pairs_of_field(&l, &law, elastic, &affine(&l, strain, 0.0));
     for p in 0..l.pairs.len() {
         let pr = pairs.stress[p].principal();
         assert_relative_eq!(pr.first, sigma, max_relative = 1e-9);
@@ -226,16 +225,7 @@ fn plate_interior_gives_e_and_nu_back() {
         let mut solver = QuasiStatic::new(&l, dofs).unwrap();
         let n = l.contacts.len();
         let u = solver.solve(&l, &law, &vec![1.0; n]).unwrap();
-        let field = ContactField::evaluate(&l, &law, &vec![1.0; n], &u);
-        let pairs = PairField::evaluate(
-            &l,
-            &PairGeometry::new(&l),
-            elastic,
-            l.diameter,
-            &vec![0.0; n],
-            &vec![false; n],
-            &field,
-        );
+        let pairs = pairs_of_field(&l, &law, elastic, &u);
         let mut count = 0;
         for (p, apex) in l.pairs.apex.iter().enumerate() {
             let (x, y) = (l.particles.x[apex.idx()], l.particles.y[apex.idx()]);
