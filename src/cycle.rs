@@ -37,6 +37,8 @@ pub struct RunSettings {
     pub max_cycles: u64,
     /// Stop once the stiffness ratio is at or below this.
     pub stiffness_stop: Option<f64>,
+    /// Stop once the crack length reaches this, m.
+    pub crack_stop: Option<f64>,
 }
 
 /// Why a run ended.
@@ -47,6 +49,8 @@ pub enum StopReason {
     MaxCycles,
     /// The stiffness ratio reached `stop.stiffness_ratio`.
     StiffnessRatio,
+    /// The crack length reached `stop.crack_length`.
+    CrackLength,
     /// The stiffness ratio fell below [`SEPARATION_RATIO`]: damage has cut
     /// the section and the plate no longer carries the load.
     Separated,
@@ -166,7 +170,7 @@ pub fn run(
             stiffness_ratio: solver.dofs().stiffness_ratio(peak.response, undamaged),
             damage_mean,
             damage_max,
-            crack_length: 0.0,
+            crack_length: model.crack_length(&state),
             broken: state.broken_count(),
             failed: state.failed_count(),
             solves: solver.solves,
@@ -182,6 +186,9 @@ pub fn run(
             .is_some_and(|s| row.stiffness_ratio <= s)
         {
             break StopReason::StiffnessRatio;
+        }
+        if settings.crack_stop.is_some_and(|a| row.crack_length >= a) {
+            break StopReason::CrackLength;
         }
         if row.stiffness_ratio < SEPARATION_RATIO {
             break StopReason::Separated;

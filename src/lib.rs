@@ -13,6 +13,7 @@
 pub mod boundary;
 pub mod case;
 pub mod contact;
+pub mod crack;
 pub mod cycle;
 pub mod damage;
 pub mod ids;

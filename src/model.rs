@@ -5,6 +5,7 @@
 use crate::boundary::DofMap;
 use crate::case::Case;
 use crate::contact::{ContactField, ContactLaw};
+use crate::crack::CrackLine;
 use crate::damage::{L2r, LoadRatio};
 use crate::lattice::{Lattice, LatticeError};
 use crate::material::{Elastic, Springs};
@@ -29,6 +30,11 @@ pub struct Model {
     pub ratio: LoadRatio,
     /// Pair geometry.
     pub pair_geometry: PairGeometry,
+    /// The centre crack's row gap (always defined: the crack length is
+    /// measured on it), and the initial half-length a0, m.
+    pub crack: CrackLine,
+    /// Initial crack half-length a0, m (none: uncracked).
+    pub initial_crack: Option<f64>,
 }
 
 /// The solved peak of one cycle.
@@ -51,6 +57,9 @@ pub struct Peak {
 impl Model {
     /// Builds the model of a case: lattice and laws. Contacts crossing the
     /// initial crack start broken (see [`Model::initial_state`]).
+    ///
+    /// # Errors
+    /// When the plate holds fewer than two rows of two discs.
     pub fn from_case(case: &Case) -> Result<Self, LatticeError> {
         let lattice = Lattice::rectangle(&case.geometry.plate())?;
         let thickness = case.geometry.thickness;
@@ -59,6 +68,8 @@ impl Model {
         };
         Ok(Self {
             pair_geometry: PairGeometry::new(&lattice),
+            crack: CrackLine::centre(&lattice, case.geometry.width),
+            initial_crack: case.geometry.crack_half_length,
             lattice,
             elastic: case.material,
             thickness,
@@ -78,9 +89,20 @@ impl Model {
         )
     }
 
-    /// The undamaged state.
+    /// The undamaged state, with the contacts across the initial crack broken.
     pub fn initial_state(&self) -> DamageState {
-        DamageState::undamaged(self.lattice.contacts.len())
+        let mut state = DamageState::undamaged(self.lattice.contacts.len());
+        if let Some(a0) = self.initial_crack {
+            for c in self.crack.initial_crack(&self.lattice, a0) {
+                state.broken[c.idx()] = true;
+            }
+        }
+        state
+    }
+
+    /// Crack length of a state, m (SPEC §8).
+    pub fn crack_length(&self, state: &DamageState) -> f64 {
+        self.crack.length(&self.lattice, &state.broken)
     }
 
     /// Solves the peak for `state` and evaluates everything the damage law

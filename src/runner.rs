@@ -46,6 +46,7 @@ pub fn settings(case: &Case) -> RunSettings {
         jump_params: case.solver.jump_params,
         max_cycles: case.stop.max_cycles,
         stiffness_stop: case.stop.stiffness_ratio,
+        crack_stop: case.stop.crack_length,
     }
 }
 

@@ -160,3 +160,41 @@ fn interrupt_keeps_what_was_written() {
     assert!(rows.iter().all(|r| r.split(',').count() == 10));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn initial_centre_crack_is_cut_and_measured() {
+    // 80 x 120 mm, d = 4 mm, a0 = 10 mm: the contacts across the mid-height
+    // gap within 10 mm of the centre start broken, the crack length reads a0,
+    // and the cracked plate is more compliant than the uncracked one.
+    let mut case = demfat::validate::stress_plate();
+    case.geometry.height = 0.12;
+    case.geometry.diameter = 0.004;
+    case.geometry.thickness = 0.004;
+    case.stop.max_cycles = 2;
+    let uncracked = simulate(&case);
+    case.geometry.crack_half_length = Some(0.01);
+    let cracked = simulate(&case);
+    let (u0, c0) = (&uncracked.history[0], &cracked.history[0]);
+    assert_eq!(u0.broken, 0);
+    assert_eq!(c0.broken, 10);
+    assert_relative_eq!(c0.crack_length, 0.01, max_relative = 1e-12);
+    assert_eq!(u0.crack_length, 0.0);
+    assert!(
+        c0.response > 1.005 * u0.response,
+        "{} vs {}",
+        c0.response,
+        u0.response
+    );
+}
+
+#[test]
+fn stops_at_the_crack_length() {
+    let mut case = demfat::validate::stress_plate();
+    case.geometry.diameter = 0.004;
+    case.geometry.thickness = 0.004;
+    case.geometry.crack_half_length = Some(0.01);
+    case.stop.crack_length = Some(0.01);
+    let result = simulate(&case);
+    assert_eq!(result.stop, demfat::cycle::StopReason::CrackLength);
+    assert_eq!(result.cycles(), 0);
+}
