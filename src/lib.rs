@@ -18,6 +18,7 @@ pub mod cycle;
 pub mod damage;
 pub mod ids;
 pub mod jump;
+pub mod kcal;
 pub mod lattice;
 pub mod material;
 pub mod model;

@@ -34,6 +34,14 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Static K-calibration of a centre-cracked plate: writes DIR/kcal.csv.
+    Kcal {
+        /// The case file (TOML), with [geometry.crack] and imposed stress.
+        case: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Check a case file without running it.
     Check {
         /// The case file (TOML).
@@ -51,6 +59,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { case, out, quiet } => run(&case, &out, quiet),
+        Command::Kcal { case, out } => kcal(&case, &out),
         Command::Check { case } => match Case::from_file(&case) {
             Ok(_) => {
                 println!("{}: ok", case.display());
@@ -124,6 +133,42 @@ fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
         Err(Failure::Input(msg)) => input_error(path, &msg),
         Err(e) => {
             eprintln!("error: {}: {}", path.display(), e);
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn kcal(path: &std::path::Path, out: &std::path::Path) -> ExitCode {
+    let case = match Case::from_file(path) {
+        Ok(c) => c,
+        Err(e) => return input_error(path, &e.to_string()),
+    };
+    let rows = match demfat::kcal::calibrate(&case) {
+        Ok(rows) => rows,
+        Err(demfat::kcal::KcalError::Input(msg)) => return input_error(path, &msg),
+        Err(e) => {
+            eprintln!("error: {}: {}", path.display(), e);
+            return ExitCode::from(1);
+        }
+    };
+    match demfat::output::write_kcal(&out.join("kcal.csv"), &rows) {
+        Ok(()) => {
+            for r in &rows {
+                println!(
+                    "a = {:7.4} m  K = {:.4e} Pa m^0.5  K/K_Tada = {:.4}",
+                    r.a,
+                    r.k_lattice,
+                    r.k_lattice / r.k_tada
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!(
+                "error: {}: cannot write to the output folder: {}",
+                out.display(),
+                e
+            );
             ExitCode::from(1)
         }
     }

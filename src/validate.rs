@@ -35,6 +35,21 @@ pub struct References {
     pub jump: JumpRef,
     /// Convergence order window.
     pub convergence: ConvergenceRef,
+    /// K-calibration.
+    pub kcal: KcalRef,
+}
+
+/// K-calibration references.
+#[derive(Debug, Clone, Deserialize)]
+pub struct KcalRef {
+    /// Crack half-lengths checked, m.
+    pub crack_lengths: Vec<f64>,
+    /// Relative tolerance at d = 2 mm.
+    pub tolerance_d2: f64,
+    /// Relative tolerance at d = 1 mm.
+    pub tolerance_d1: f64,
+    /// K/K_Tada of the independent implementation at d = 2 mm.
+    pub independent_d2: Vec<f64>,
 }
 
 /// A life reference.
@@ -445,6 +460,83 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
     ]
 }
 
+/// The centre-cracked plate of SPEC §5 (80 x 120 mm, 1.25 MPa) with
+/// crack half-length `a0` and disc diameter `d`.
+pub fn centre_cracked_plate(a0: f64, d: f64) -> Case {
+    let mut case = stress_plate();
+    case.geometry.height = 0.120;
+    case.geometry.diameter = d;
+    case.geometry.thickness = d;
+    case.geometry.crack_half_length = Some(a0);
+    case
+}
+
+/// Static K-calibration against Tada (SPEC §5) at each diameter; with two
+/// or more diameters, the largest error must shrink with d.
+pub fn kcal(diameters: &[f64]) -> Vec<Check> {
+    let r = references().kcal;
+    let mut checks = Vec::new();
+    let mut worst = Vec::new();
+    for &d in diameters {
+        let rows = crate::kcal::calibrate(&centre_cracked_plate(r.crack_lengths[0], d))
+            .expect("kcal runs");
+        let tol = if d <= 0.001 + 1e-12 {
+            r.tolerance_d1
+        } else {
+            r.tolerance_d2
+        };
+        let mut max_err = 0.0f64;
+        for (k, &a) in r.crack_lengths.iter().enumerate() {
+            let Some(row) = rows.iter().find(|row| (row.a - a).abs() < 1e-9) else {
+                checks.push(Check::new(
+                    format!("kcal d = {}: a = {} mm", mm(d), a * 1e3),
+                    f64::NAN,
+                    1.0,
+                    "row".into(),
+                    Gate::Pass(false),
+                    "no row at this a",
+                ));
+                continue;
+            };
+            let ratio = row.k_lattice / row.k_tada;
+            max_err = max_err.max((ratio - 1.0).abs());
+            let note = if (d - 0.002).abs() < 1e-12 {
+                format!("independent implementation: {}", r.independent_d2[k])
+            } else {
+                String::new()
+            };
+            checks.push(Check::relative(
+                format!(
+                    "K-calibration, d = {}, a = {} mm: K / K_Tada",
+                    mm(d),
+                    a * 1e3
+                ),
+                ratio,
+                1.0,
+                tol,
+                note,
+            ));
+        }
+        worst.push((d, max_err));
+    }
+    worst.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if let [(d1, e1), (d2, e2), ..] = worst[..] {
+        checks.push(Check::new(
+            format!(
+                "K-calibration: largest error shrinks from d = {} to {}",
+                mm(d2),
+                mm(d1)
+            ),
+            e1,
+            e2,
+            format!("< {e2:.4}"),
+            Gate::Pass(e1 < e2),
+            "largest |K/K_Tada - 1| over the checked a",
+        ));
+    }
+    checks
+}
+
 /// Runs the suite and prints its table to `out` as the checks complete.
 pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
     let mut entries: Vec<Box<dyn Fn() -> Vec<Check>>> = vec![
@@ -471,6 +563,7 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
             })
         }),
         Box::new(|| jump_against_cycles(0.004, 1.5e6)),
+        Box::new(move || kcal(if full { &[0.002, 0.001] } else { &[0.002] })),
     ];
     if full {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));

@@ -198,3 +198,53 @@ fn stops_at_the_crack_length() {
     assert_eq!(result.stop, demfat::cycle::StopReason::CrackLength);
     assert_eq!(result.cycles(), 0);
 }
+
+#[test]
+fn kcal_writes_its_table() {
+    let dir = std::env::temp_dir().join(format!("demfat-kcal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/uncracked_plate_stress.toml"
+    ))
+    .unwrap()
+    .replace("diameter = 0.002 ", "diameter = 0.004 ")
+    .replace(
+        "[material]",
+        "[geometry.crack]\nhalf_length = 0.01\n\n[material]",
+    );
+    std::fs::write(dir.join("c.toml"), text).unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .args(["kcal"])
+        .arg(dir.join("c.toml"))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let table = std::fs::read_to_string(dir.join("out/kcal.csv")).unwrap();
+    let mut lines = table.lines();
+    assert_eq!(lines.next().unwrap(), "a,k_lattice,k_tada,k_ratio,g");
+    let a: Vec<f64> = lines
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    // From a0 = 10 mm to 0.8 W/2 = 32 mm in steps of d/2 = 2 mm.
+    assert_relative_eq!(a[0], 0.010, max_relative = 1e-9);
+    assert_relative_eq!(*a.last().unwrap(), 0.032, max_relative = 1e-9);
+    assert_eq!(a.len(), 12);
+    // An uncracked case is an input error naming the key.
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["kcal", "cases/uncracked_plate_stress.toml", "--out"])
+        .arg(dir.join("out2"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr)
+        .contains("key 'geometry.crack.half_length' is missing"));
+    std::fs::remove_dir_all(&dir).ok();
+}

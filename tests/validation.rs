@@ -70,3 +70,8 @@ fn imposed_stress_life() {
 fn jump_against_cycle_by_cycle() {
     assert_gates_pass(&validate::jump_against_cycles(0.004, 1.5e6));
 }
+
+#[test]
+fn k_calibration_against_tada() {
+    assert_gates_pass(&validate::kcal(&[0.002]));
+}
