@@ -17,6 +17,8 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::fragments::connectivity;
+use crate::growth::{Growth, Rupture};
 use crate::jump::{self, JumpParams};
 use crate::model::{Model, Peak};
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
@@ -49,6 +51,11 @@ pub enum StopReason {
     MaxCycles,
     /// The stiffness ratio reached `stop.stiffness_ratio`.
     StiffnessRatio,
+    /// A tip's K_max reached the toughness `paris.toughness`.
+    UnstableFracture,
+    /// The stiffness matrix became singular: part of the lattice hangs on a
+    /// mechanism (a single contact).
+    Mechanism,
     /// The crack length reached `stop.crack_length`.
     CrackLength,
     /// The stiffness ratio fell below [`SEPARATION_RATIO`]: damage has cut
@@ -93,6 +100,11 @@ pub trait Observer {
         state: &DamageState,
         peak: &Peak,
     ) -> std::io::Result<()>;
+
+    /// Called once per contact rupture, before the row of its cycle.
+    fn rupture(&mut self, _rupture: &Rupture) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// What a run produced.
@@ -108,6 +120,10 @@ pub struct RunResult {
     pub wall: Duration,
     /// Final damage state.
     pub state: DamageState,
+    /// Contact ruptures, in order.
+    pub ruptures: Vec<Rupture>,
+    /// Particles that left the lattice as fragments.
+    pub fragment_particles: usize,
 }
 
 impl RunResult {
@@ -160,9 +176,16 @@ pub fn run(
     let mut peak = model.evaluate(solver, &state)?;
     let undamaged = peak.response;
     let mut history = Vec::new();
+    let mut ruptures = Vec::new();
     let mut cycle = 0u64;
     let mut step = 0u64;
     let mut previous: Option<PreviousStep> = None;
+    let mut growth = model.paris.map(|p| Growth::new(p, state.y.len()));
+    if let Some(g) = growth.as_mut() {
+        g.accumulate(&state, &peak.field);
+    }
+    let mut unstable = false;
+    let mut fragment_particles = 0;
     let stop = loop {
         let (damage_mean, damage_max) = state.damage_stats();
         let row = HistoryRow {
@@ -181,6 +204,9 @@ pub fn run(
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
+        if unstable {
+            break StopReason::UnstableFracture;
+        }
         if settings
             .stiffness_stop
             .is_some_and(|s| row.stiffness_ratio <= s)
@@ -204,7 +230,7 @@ pub fn run(
             .jump
             .then(|| jump::choose(l2r, &state, &peak.rates, &settings.jump_params, remaining))
             .filter(|j| j.cycles > 1);
-        let (next, next_peak, cycles) = match choice {
+        let stepped = match choice {
             Some(choice) => two_step(
                 model,
                 solver,
@@ -213,17 +239,28 @@ pub fn run(
                 previous.as_ref(),
                 choice,
                 &settings.jump_params,
-            )?,
+            ),
             None => {
                 // One cycle with the damage held at its start-of-cycle value.
                 let mut next = state.clone();
                 for c in 0..next.y.len() {
                     next.set_y(l2r, c, state.y[c] + peak.rates[c]);
                 }
-                let next_peak = model.evaluate(solver, &next)?;
-                (next, next_peak, 1)
+                model.evaluate(solver, &next).map(|p| (next, p, 1))
             }
         };
+        let (next, next_peak, cycles) = match stepped {
+            Ok(s) => s,
+            Err(SolveError::Singular { .. }) => break StopReason::Mechanism,
+            Err(e) => return Err(e.into()),
+        };
+        // dD/dN of the step, for the crack-tip rule.
+        let rate_d: Vec<f64> = next
+            .damage
+            .iter()
+            .zip(&state.damage)
+            .map(|(b, a)| ((b - a) / cycles as f64).max(0.0))
+            .collect();
         previous = Some(PreviousStep {
             rates: std::mem::take(&mut peak.rates),
             cycles,
@@ -232,6 +269,53 @@ pub fn run(
         peak = next_peak;
         step = cycles;
         cycle += step;
+        let Some(g) = growth.as_mut() else { continue };
+        g.accumulate(&state, &peak.field);
+        if !state
+            .damage
+            .iter()
+            .zip(&state.broken)
+            .any(|(d, b)| *d >= 1.0 && !b)
+        {
+            continue;
+        }
+        let resolution = g.resolve(model, &mut state, cycle, &rate_d, &peak.pairs);
+        for r in &resolution.ruptures {
+            for o in observers.iter_mut() {
+                o.rupture(r)?;
+            }
+        }
+        unstable = resolution.unstable;
+        if !resolution.ruptures.is_empty() {
+            let conn = connectivity(&model.lattice, &state, solver.dofs().control);
+            if !conn.loaded {
+                ruptures.extend(resolution.ruptures);
+                break StopReason::Separated;
+            }
+            for (p, _) in conn.fragment.iter().enumerate().filter(|(_, f)| **f) {
+                for c in model
+                    .lattice
+                    .contacts_of(crate::ids::ParticleId::from_usize(p))
+                {
+                    state.broken[c.idx()] = true;
+                }
+            }
+            fragment_particles = conn.fragment.iter().filter(|f| **f).count();
+            solver.anchor(&conn.fragment, model.law.springs.kn);
+        }
+        let changed = resolution.changed();
+        ruptures.extend(resolution.ruptures);
+        if changed {
+            // A rupture or reset is an event: a fresh solve, and the two-step
+            // scheme restarts.
+            peak = match model.evaluate(solver, &state) {
+                Ok(p) => p,
+                Err(SolveError::Singular { .. }) => break StopReason::Mechanism,
+                Err(e) => return Err(e.into()),
+            };
+            g.accumulate(&state, &peak.field);
+            previous = None;
+        }
     };
     Ok(RunResult {
         history,
@@ -239,6 +323,8 @@ pub fn run(
         solves: solver.solves,
         wall: start.elapsed(),
         state,
+        ruptures,
+        fragment_particles,
     })
 }
 

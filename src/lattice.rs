@@ -158,6 +158,9 @@ pub struct Lattice {
     contact_pair_idx: Vec<PairId>,
     /// Particles of each row, bottom to top.
     row_members: Vec<Vec<ParticleId>>,
+    /// CSR offsets of the contacts of each particle (at most 6 each).
+    particle_contact_ptr: Vec<u32>,
+    particle_contact_idx: Vec<ContactId>,
 }
 
 impl Lattice {
@@ -305,7 +308,27 @@ impl Lattice {
             }
         }
 
+        // Particle -> contacts adjacency (CSR).
+        let mut pc_ptr = vec![0u32; particles.len() + 1];
+        for c in 0..contacts.len() {
+            pc_ptr[contacts.i[c].idx() + 1] += 1;
+            pc_ptr[contacts.j[c].idx() + 1] += 1;
+        }
+        for p in 0..particles.len() {
+            pc_ptr[p + 1] += pc_ptr[p];
+        }
+        let mut fill = pc_ptr.clone();
+        let mut pc_idx = vec![ContactId(0); 2 * contacts.len()];
+        for c in 0..contacts.len() {
+            for p in [contacts.i[c], contacts.j[c]] {
+                pc_idx[fill[p.idx()] as usize] = ContactId::from_usize(c);
+                fill[p.idx()] += 1;
+            }
+        }
+
         Ok(Self {
+            particle_contact_ptr: pc_ptr,
+            particle_contact_idx: pc_idx,
             diameter: d,
             particles,
             contacts,
@@ -364,6 +387,44 @@ impl Lattice {
         let lo = self.contact_pair_ptr[c.idx()] as usize;
         let hi = self.contact_pair_ptr[c.idx() + 1] as usize;
         &self.contact_pair_idx[lo..hi]
+    }
+
+    /// Contacts of particle `p`.
+    pub fn contacts_of(&self, p: ParticleId) -> &[ContactId] {
+        let lo = self.particle_contact_ptr[p.idx()] as usize;
+        let hi = self.particle_contact_ptr[p.idx() + 1] as usize;
+        &self.particle_contact_idx[lo..hi]
+    }
+
+    /// Contacts that share a particle with contact `c` (not `c` itself).
+    pub fn neighbours(&self, c: ContactId) -> impl Iterator<Item = ContactId> + '_ {
+        let (i, j) = (self.contacts.i[c.idx()], self.contacts.j[c.idx()]);
+        self.contacts_of(i)
+            .iter()
+            .chain(self.contacts_of(j))
+            .copied()
+            .filter(move |k| *k != c)
+    }
+
+    /// Contacts whose midpoints lie within `radius` of contact `c`'s
+    /// (`c` included), found by walking the particle graph outwards.
+    pub fn contacts_within(&self, c: ContactId, radius: f64) -> Vec<ContactId> {
+        let centre = self.midpoint(c);
+        let near = |k: ContactId| {
+            let m = self.midpoint(k);
+            (m[0] - centre[0]).hypot(m[1] - centre[1]) <= radius + 1e-12 * self.diameter
+        };
+        let mut found = vec![c];
+        let mut frontier = vec![c];
+        while let Some(k) = frontier.pop() {
+            for n in self.neighbours(k) {
+                if !found.contains(&n) && near(n) {
+                    found.push(n);
+                    frontier.push(n);
+                }
+            }
+        }
+        found
     }
 
     /// Midpoint of contact `c`, m.

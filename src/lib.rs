@@ -16,6 +16,8 @@ pub mod contact;
 pub mod crack;
 pub mod cycle;
 pub mod damage;
+pub mod fragments;
+pub mod growth;
 pub mod ids;
 pub mod jump;
 pub mod kcal;

@@ -35,6 +35,8 @@ pub struct Model {
     pub crack: CrackLine,
     /// Initial crack half-length a0, m (none: uncracked).
     pub initial_crack: Option<f64>,
+    /// Paris law: crack growth (none: damage only).
+    pub paris: Option<crate::case::Paris>,
 }
 
 /// The solved peak of one cycle.
@@ -70,6 +72,7 @@ impl Model {
             pair_geometry: PairGeometry::new(&lattice),
             crack: CrackLine::centre(&lattice, case.geometry.width),
             initial_crack: case.geometry.crack_half_length,
+            paris: case.paris,
             lattice,
             elastic: case.material,
             thickness,

@@ -175,3 +175,56 @@ pub fn write_kcal(path: &Path, rows: &[crate::kcal::KcalRow]) -> std::io::Result
     }
     w.flush()
 }
+
+/// Writes `events.csv`, one row per contact rupture, flushed as it comes:
+/// `cycle` (cycles), `contact` (index), `x`, `y` (m, midpoint),
+/// `crack_length` (m, after the rupture), `delta_g` (J/m²), `delta_k`
+/// (Pa·√m), `dadn` (m/cycle, `c ΔK^m`).
+pub struct EventsCsv {
+    writer: csv::Writer<BufWriter<File>>,
+}
+
+impl EventsCsv {
+    /// Creates `path` and writes the header.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
+        writer.write_record([
+            "cycle",
+            "contact",
+            "x",
+            "y",
+            "crack_length",
+            "delta_g",
+            "delta_k",
+            "dadn",
+        ])?;
+        writer.flush()?;
+        Ok(Self { writer })
+    }
+}
+
+impl Observer for EventsCsv {
+    fn record(
+        &mut self,
+        _: &HistoryRow,
+        _: &Model,
+        _: &DamageState,
+        _: &Peak,
+    ) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn rupture(&mut self, r: &crate::growth::Rupture) -> std::io::Result<()> {
+        self.writer.write_record([
+            r.cycle.to_string(),
+            r.contact.0.to_string(),
+            r.x.to_string(),
+            r.y.to_string(),
+            r.crack_length.to_string(),
+            r.delta_g.to_string(),
+            r.delta_k.to_string(),
+            r.dadn.to_string(),
+        ])?;
+        self.writer.flush()
+    }
+}

@@ -8,7 +8,7 @@ use serde_json::json;
 use crate::case::{Case, SolverKind};
 use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
 use crate::model::Model;
-use crate::output::{history_columns, HistoryCsv, Progress};
+use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress};
 use crate::solver::quasi_static::QuasiStatic;
 
 /// Why a case could not be run.
@@ -71,10 +71,17 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         }
         None => None,
     };
+    let mut events = match opts.out {
+        Some(dir) => Some(EventsCsv::create(&dir.join("events.csv"))?),
+        None => None,
+    };
     let mut progress = opts.progress.then(|| Progress::new(case.stop.max_cycles));
     let mut observers: Vec<&mut dyn Observer> = Vec::new();
     if let Some(h) = history.as_mut() {
         observers.push(h);
+    }
+    if let Some(e) = events.as_mut() {
+        observers.push(e);
     }
     if let Some(p) = progress.as_mut() {
         observers.push(p);
@@ -131,6 +138,9 @@ fn write_summary(
             "cycles": result.cycles_to_stiffness(life_ratio),
         },
         "final_stiffness_ratio": result.history.last().map(|r| r.stiffness_ratio),
+        "final_crack_length": result.history.last().map(|r| r.crack_length),
+        "ruptures": result.ruptures.len(),
+        "fragment_particles": result.fragment_particles,
         "wall_time_s": result.wall.as_secs_f64(),
         "time_in_assembly_s": t.assembly.as_secs_f64(),
         "time_in_factorisation_s": t.factorisation.as_secs_f64(),

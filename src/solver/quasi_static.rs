@@ -201,6 +201,10 @@ pub struct QuasiStatic {
     factor: Vec<f64>,
     rhs: Vec<f64>,
     mem: MemBuffer,
+    /// Value slots of the diagonal of anchored rows (fragments), and the
+    /// stiffness added there, N/m.
+    anchors: Vec<u32>,
+    anchor_stiffness: f64,
     /// Cumulative timings of all solves.
     pub timings: SolveTimings,
     /// Number of completed solves.
@@ -255,6 +259,8 @@ impl QuasiStatic {
             entry_slot,
             symbolic,
             mem,
+            anchors: Vec::new(),
+            anchor_stiffness: 0.0,
             timings: SolveTimings::default(),
             solves: 0,
         })
@@ -319,7 +325,31 @@ impl QuasiStatic {
                 }
             }
         }
+        for &a in &self.anchors {
+            self.values[a as usize] += self.anchor_stiffness;
+        }
         self.timings.assembly += start.elapsed();
+    }
+
+    /// Holds the free DOF of the particles marked in `fragment` with a spring
+    /// of `stiffness` (N/m) to ground, so that a fragment that has left the
+    /// lattice keeps the matrix positive definite (it carries no load, so it
+    /// stays at rest).
+    pub fn anchor(&mut self, fragment: &[bool], stiffness: f64) {
+        self.anchors.clear();
+        self.anchor_stiffness = stiffness;
+        for (k, s) in self.dofs.slot.iter().enumerate() {
+            if let Slot::Free(r) = s {
+                if fragment[k / 3] && self.dofs.platen != Some(*r) {
+                    let r = *r as usize;
+                    let range = self.col_ptr[r]..self.col_ptr[r + 1];
+                    let at = self.row_idx[range.clone()]
+                        .binary_search(&r)
+                        .expect("diagonal in pattern");
+                    self.anchors.push((range.start + at) as u32);
+                }
+            }
+        }
     }
 
     /// `K x` for the assembled K (reduced system), using the symmetric

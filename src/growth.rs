@@ -1,0 +1,201 @@
+//! Fatigue crack growth coupled to damage (SPEC §5, article §5): crack tips
+//! found from the damage rate field, the energy released along a contact's
+//! damage path, ΔK from it, and the Paris-law rupture criterion.
+//!
+//! - A contact is a **tip** when it shares a particle with a broken contact
+//!   and its dD/dN over the last step is the largest among the intact
+//!   contacts whose midpoints lie within 2d of its own.
+//! - Energy path: between two solved peaks a and b a contact adds
+//!   `g = |dn_a N_b - dn_b N_a|/2 + |dt_a T_b - dt_b T_a|/2`, summed from its
+//!   last reset. The state at which a contact reaches D = 1 is solved with
+//!   that contact at zero stiffness (the jump controller lands on it), so the
+//!   last triangle is the closing term `max(N_last, 0) max(dn_1, 0)/2`.
+//! - `ΔG = Σ g / (t da)`, `da = (d/2) cos ψ`, ψ between the principal
+//!   direction of the tip's stress and the normal of the crack's rows;
+//!   `ΔK = sqrt(E0 ΔG)` (G_min = 0 for R ≤ 0).
+//! - A tip at D = 1 breaks when `c ΔK^m N_c ≥ da`, N_c the cycles since the
+//!   last rupture of a contact sharing a particle with it (since cycle 0 at
+//!   first). A contact at D = 1 that is not a tip, or fails the criterion,
+//!   is reset to D = 0 and regains its stiffness.
+
+use crate::case::Paris;
+use crate::contact::ContactField;
+use crate::ids::ContactId;
+use crate::model::Model;
+use crate::pairs::{contact_stress, PairField};
+use crate::state::DamageState;
+
+/// One contact rupture (a row of `events.csv`).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Rupture {
+    /// Cycle of the rupture.
+    pub cycle: u64,
+    /// The contact.
+    pub contact: ContactId,
+    /// Midpoint x, m.
+    pub x: f64,
+    /// Midpoint y, m.
+    pub y: f64,
+    /// Crack length after the rupture, m.
+    pub crack_length: f64,
+    /// Energy release rate range ΔG, J/m².
+    pub delta_g: f64,
+    /// Stress intensity range ΔK, Pa·√m.
+    pub delta_k: f64,
+    /// Paris rate `c ΔK^m`, m/cycle.
+    pub dadn: f64,
+}
+
+/// What the contacts at D = 1 led to.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Resolution {
+    /// Contacts that broke.
+    pub ruptures: Vec<Rupture>,
+    /// Contacts reset to D = 0.
+    pub resets: usize,
+    /// A tip whose K_max reached the toughness: unstable fracture.
+    pub unstable: bool,
+}
+
+impl Resolution {
+    /// True when the state changed.
+    pub fn changed(&self) -> bool {
+        !self.ruptures.is_empty() || self.resets > 0
+    }
+}
+
+/// Crack-growth state of every contact.
+#[derive(Clone, Debug)]
+pub struct Growth {
+    paris: Paris,
+    /// Σ g of each contact since its last reset, J.
+    pub energy: Vec<f64>,
+    /// Cycle of the last rupture of a contact sharing a particle with each.
+    pub since: Vec<u64>,
+    /// The previous solved peak's contact field.
+    previous: Option<ContactField>,
+    /// Contacts reset since the previous peak: their path restarts.
+    restart: Vec<bool>,
+}
+
+impl Growth {
+    /// No energy yet, every N_c counted from cycle 0.
+    pub fn new(paris: Paris, contacts: usize) -> Self {
+        Self {
+            paris,
+            energy: vec![0.0; contacts],
+            since: vec![0; contacts],
+            previous: None,
+            restart: vec![false; contacts],
+        }
+    }
+
+    /// Adds the triangle between the previous peak and `field` to every
+    /// intact contact's energy path.
+    pub fn accumulate(&mut self, state: &DamageState, field: &ContactField) {
+        if let Some(a) = &self.previous {
+            for c in 0..self.energy.len() {
+                if state.broken[c] || self.restart[c] {
+                    continue;
+                }
+                self.energy[c] += 0.5
+                    * (a.dn[c] * field.normal[c] - field.dn[c] * a.normal[c]).abs()
+                    + 0.5 * (a.dt[c] * field.shear[c] - field.dt[c] * a.shear[c]).abs();
+            }
+        }
+        self.restart.iter_mut().for_each(|r| *r = false);
+        self.previous = Some(field.clone());
+    }
+
+    /// Whether contact `c` is a crack tip for the damage rates `rate_d` (dD/dN).
+    pub fn is_tip(model: &Model, state: &DamageState, rate_d: &[f64], c: ContactId) -> bool {
+        let l = &model.lattice;
+        if !l.neighbours(c).any(|k| state.broken[k.idx()]) {
+            return false;
+        }
+        l.contacts_within(c, 2.0 * l.diameter)
+            .into_iter()
+            .filter(|k| !state.broken[k.idx()])
+            .all(|k| rate_d[k.idx()] <= rate_d[c.idx()])
+    }
+
+    /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
+    /// Paris criterion break, all others are reset. `pairs` is the peak's
+    /// pair field (for the tip's principal direction).
+    pub fn resolve(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        cycle: u64,
+        rate_d: &[f64],
+        pairs: &PairField,
+    ) -> Resolution {
+        let l = &model.lattice;
+        let at_one: Vec<ContactId> = (0..state.damage.len())
+            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+            .map(ContactId::from_usize)
+            .collect();
+        let tips: Vec<bool> = at_one
+            .iter()
+            .map(|&c| Self::is_tip(model, state, rate_d, c))
+            .collect();
+        let mut out = Resolution::default();
+        let mut broke = Vec::new();
+        for (&c, &tip) in at_one.iter().zip(&tips) {
+            let k = c.idx();
+            let mut breaks = false;
+            if tip {
+                let cos_psi = contact_stress(l, pairs, c)
+                    .map(|s| s.principal().angle.sin().abs())
+                    .unwrap_or(1.0)
+                    .max(1e-6);
+                let da = 0.5 * l.diameter * cos_psi;
+                let delta_g = self.energy[k] / (model.thickness * da);
+                let delta_k = (model.elastic.young * delta_g).sqrt();
+                let dadn = self.paris.c * delta_k.powf(self.paris.m);
+                let n_c = cycle.saturating_sub(self.since[k]) as f64;
+                let k_max = match model.ratio.value() {
+                    r if r > 0.0 => delta_k / (1.0 - r),
+                    _ => delta_k,
+                };
+                if self.paris.toughness.is_some_and(|kc| k_max >= kc) {
+                    out.unstable = true;
+                }
+                let above_threshold = self.paris.threshold.is_none_or(|th| delta_k >= th);
+                if above_threshold && dadn * n_c >= da {
+                    breaks = true;
+                    let m = l.midpoint(c);
+                    broke.push((c, m, delta_g, delta_k, dadn));
+                }
+            }
+            if breaks {
+                state.broken[k] = true;
+            } else {
+                state.set_y(&model.l2r, k, 0.0);
+                self.energy[k] = 0.0;
+                self.restart[k] = true;
+                out.resets += 1;
+            }
+        }
+        for (c, _, _, _, _) in &broke {
+            for n in l.neighbours(*c) {
+                self.since[n.idx()] = cycle;
+            }
+        }
+        let crack_length = model.crack_length(state);
+        out.ruptures = broke
+            .into_iter()
+            .map(|(contact, m, delta_g, delta_k, dadn)| Rupture {
+                cycle,
+                contact,
+                x: m[0],
+                y: m[1],
+                crack_length,
+                delta_g,
+                delta_k,
+                dadn,
+            })
+            .collect();
+        out
+    }
+}
