@@ -29,7 +29,7 @@ use crate::state::DamageState;
 pub const SEPARATION_RATIO: f64 = 1e-3;
 
 /// How to integrate and when to stop.
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunSettings {
     /// Jump in cycles (false: cycle by cycle).
     pub jump: bool,
@@ -41,6 +41,8 @@ pub struct RunSettings {
     pub stiffness_stop: Option<f64>,
     /// Stop once the crack length reaches this, m.
     pub crack_stop: Option<f64>,
+    /// Cycles the driver must land on (damage snapshots), increasing.
+    pub landmarks: Vec<u64>,
 }
 
 /// Why a run ended.
@@ -82,6 +84,8 @@ pub struct HistoryRow {
     pub broken: usize,
     /// Intact contacts at D = 1 (fully damaged, residual stiffness).
     pub failed: usize,
+    /// Contacts reset from D = 1 to 0 so far (crack growth only).
+    pub resets: u64,
     /// Solves so far, the undamaged reference included.
     pub solves: u64,
     /// Cycles of the step that led here (0 for the reference).
@@ -185,6 +189,7 @@ pub fn run(
         g.accumulate(&state, &peak.field);
     }
     let mut unstable = false;
+    let mut resets = 0u64;
     let mut fragment_particles = 0;
     let stop = loop {
         let (damage_mean, damage_max) = state.damage_stats();
@@ -196,6 +201,7 @@ pub fn run(
             crack_length: model.crack_length(&state),
             broken: state.broken_count(),
             failed: state.failed_count(),
+            resets,
             solves: solver.solves,
             jump: step,
             response: peak.response,
@@ -225,7 +231,13 @@ pub fn run(
         if interrupt.load(Ordering::Relaxed) {
             break StopReason::Interrupted;
         }
-        let remaining = settings.max_cycles - cycle;
+        let next_landmark = settings
+            .landmarks
+            .iter()
+            .copied()
+            .find(|&n| n > cycle)
+            .unwrap_or(u64::MAX);
+        let remaining = settings.max_cycles.min(next_landmark) - cycle;
         let choice = settings
             .jump
             .then(|| jump::choose(l2r, &state, &peak.rates, &settings.jump_params, remaining))
@@ -286,6 +298,7 @@ pub fn run(
             }
         }
         unstable = resolution.unstable;
+        resets += resolution.resets as u64;
         if !resolution.ruptures.is_empty() {
             let conn = connectivity(&model.lattice, &state, solver.dofs().control);
             if !conn.loaded {

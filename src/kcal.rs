@@ -13,17 +13,7 @@ use crate::case::Case;
 use crate::ids::ContactId;
 use crate::model::Model;
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
-
-/// Tada's stress intensity factor of a centre crack of half-length `a` in a
-/// plate of width `width` under remote stress `stress`, Pa·√m.
-pub fn tada(stress: f64, a: f64, width: f64) -> f64 {
-    let x = 2.0 * a / width;
-    let sec = 1.0 / (std::f64::consts::FRAC_PI_2 * x).cos();
-    stress
-        * (std::f64::consts::PI * a).sqrt()
-        * (1.0 - 0.025 * x * x + 0.06 * x.powi(4))
-        * sec.sqrt()
-}
+use crate::theory::tada;
 
 /// One crack length of the calibration.
 #[derive(Copy, Clone, Debug, PartialEq, serde::Serialize)]
@@ -115,27 +105,4 @@ pub fn calibrate(case: &Case) -> Result<Vec<KcalRow>, KcalError> {
         }
     }
     Ok(rows)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-
-    #[test]
-    fn tada_small_crack_is_griffith() {
-        // x -> 0: K -> σ sqrt(π a).
-        assert_relative_eq!(
-            tada(1e6, 1e-6, 1.0),
-            1e6 * (std::f64::consts::PI * 1e-6).sqrt(),
-            max_relative = 1e-9
-        );
-        // x = 0.5: (1 - 0.025/4 + 0.06/16) sqrt(sec(π/4)) = 0.9975 * 1.18921.
-        let k = tada(1.0, 0.25, 1.0);
-        assert_relative_eq!(
-            k,
-            (std::f64::consts::PI * 0.25).sqrt() * 0.9975 * 2f64.sqrt().sqrt(),
-            max_relative = 1e-12
-        );
-    }
 }

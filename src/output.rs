@@ -2,7 +2,7 @@
 //! `summary.json` (SPEC §8). The physics never touches files.
 //!
 //! `history.csv` columns and units: `cycle` (cycles), `stiffness_ratio` (-),
-//! `damage_mean` (-), `damage_max` (-), `crack_length` (m), `broken` (contacts), `failed` (intact contacts at D = 1),
+//! `damage_mean` (-), `damage_max` (-), `crack_length` (m), `broken` (contacts), `failed` (intact contacts at D = 1), `resets` (contacts reset from D = 1 to 0 so far),
 //! `solves` (count), `jump` (cycles of the step that led to the row), then
 //! `reaction_n` (N, imposed strain) or `platen_displacement_m` (m, imposed stress).
 //! Each row is flushed as it is written, so an interrupted run loses nothing.
@@ -26,6 +26,7 @@ pub fn history_columns(control: Control) -> Vec<(&'static str, &'static str)> {
         ("crack_length", "m"),
         ("broken", "contacts"),
         ("failed", "contacts"),
+        ("resets", "contacts"),
         ("solves", "count"),
         ("jump", "cycles"),
     ];
@@ -68,6 +69,7 @@ impl HistoryCsv {
             r.crack_length.to_string(),
             r.broken.to_string(),
             r.failed.to_string(),
+            r.resets.to_string(),
             r.solves.to_string(),
             r.jump.to_string(),
             r.response.to_string(),
@@ -226,5 +228,50 @@ impl Observer for EventsCsv {
             r.dadn.to_string(),
         ])?;
         self.writer.flush()
+    }
+}
+
+/// Writes the damage field at the listed cycles, `damage_NNNNNN.csv`:
+/// `contact` (index), `x`, `y` (m, midpoint), `damage` (-), `broken` (0/1).
+pub struct Snapshots {
+    dir: std::path::PathBuf,
+    cycles: Vec<u64>,
+}
+
+impl Snapshots {
+    /// Snapshots of `cycles` into `dir`.
+    pub fn new(dir: &Path, cycles: Vec<u64>) -> Self {
+        Self {
+            dir: dir.to_path_buf(),
+            cycles,
+        }
+    }
+}
+
+impl Observer for Snapshots {
+    fn record(
+        &mut self,
+        row: &HistoryRow,
+        model: &Model,
+        state: &DamageState,
+        _: &Peak,
+    ) -> std::io::Result<()> {
+        if !self.cycles.contains(&row.cycle) {
+            return Ok(());
+        }
+        let path = self.dir.join(format!("damage_{:06}.csv", row.cycle));
+        let mut w = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
+        w.write_record(["contact", "x", "y", "damage", "broken"])?;
+        for c in 0..state.damage.len() {
+            let m = model.lattice.midpoint(crate::ids::ContactId::from_usize(c));
+            w.write_record([
+                c.to_string(),
+                m[0].to_string(),
+                m[1].to_string(),
+                state.damage[c].to_string(),
+                u8::from(state.broken[c]).to_string(),
+            ])?;
+        }
+        w.flush()
     }
 }

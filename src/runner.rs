@@ -8,7 +8,7 @@ use serde_json::json;
 use crate::case::{Case, SolverKind};
 use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
 use crate::model::Model;
-use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress};
+use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::solver::quasi_static::QuasiStatic;
 
 /// Why a case could not be run.
@@ -47,6 +47,7 @@ pub fn settings(case: &Case) -> RunSettings {
         max_cycles: case.stop.max_cycles,
         stiffness_stop: case.stop.stiffness_ratio,
         crack_stop: case.stop.crack_length,
+        landmarks: case.output.snapshots.clone(),
     }
 }
 
@@ -71,6 +72,9 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         }
         None => None,
     };
+    let mut snapshots = opts
+        .out
+        .map(|dir| Snapshots::new(dir, case.output.snapshots.clone()));
     let mut events = match opts.out {
         Some(dir) => Some(EventsCsv::create(&dir.join("events.csv"))?),
         None => None,
@@ -82,6 +86,9 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     }
     if let Some(e) = events.as_mut() {
         observers.push(e);
+    }
+    if let Some(s) = snapshots.as_mut() {
+        observers.push(s);
     }
     if let Some(p) = progress.as_mut() {
         observers.push(p);

@@ -57,8 +57,60 @@ pub fn stress_cycles_to_damage(
     scale * sum * h / 3.0
 }
 
+/// Tada's stress intensity factor of a centre crack of half-length `a` in
+/// a plate of width `width` under remote stress `stress`, Pa·√m:
+/// `K = σ sqrt(π a) (1 - 0.025 x² + 0.06 x⁴) sqrt(sec(π x/2))`, `x = 2a/W`.
+pub fn tada(stress: f64, a: f64, width: f64) -> f64 {
+    let x = 2.0 * a / width;
+    let sec = 1.0 / (std::f64::consts::FRAC_PI_2 * x).cos();
+    stress
+        * (std::f64::consts::PI * a).sqrt()
+        * (1.0 - 0.025 * x * x + 0.06 * x.powi(4))
+        * sec.sqrt()
+}
+
+/// Cycles for a centre crack to grow from `a0` to `a1` (m) under the Paris
+/// law `da/dN = c ΔK^m` with Tada's K at stress range `stress` (Pa):
+/// `N = ∫ da / (c K(a)^m)`, composite Simpson with 20 000 intervals.
+pub fn paris_cycles(c: f64, m: f64, stress: f64, width: f64, a0: f64, a1: f64) -> f64 {
+    let f = |a: f64| 1.0 / (c * tada(stress, a, width).powf(m));
+    let n = 20_000;
+    let h = (a1 - a0) / n as f64;
+    let mut sum = f(a0) + f(a1);
+    for k in 1..n {
+        sum += f(a0 + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn tada_small_crack_is_griffith() {
+        // x -> 0: K -> σ sqrt(π a); x = 0.5: (1 - 0.025/4 + 0.06/16) sqrt(sec(π/4)).
+        assert_relative_eq!(
+            tada(1e6, 1e-6, 1.0),
+            1e6 * (std::f64::consts::PI * 1e-6).sqrt(),
+            max_relative = 1e-9
+        );
+        let k = tada(1.0, 0.25, 1.0);
+        assert_relative_eq!(
+            k,
+            (std::f64::consts::PI * 0.25).sqrt() * 0.9975 * 2f64.sqrt().sqrt(),
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn paris_with_constant_k_is_linear() {
+        // m = 0: da/dN = c, N = (a1 - a0)/c exactly.
+        assert_relative_eq!(
+            paris_cycles(1e-4, 0.0, 1e6, 0.08, 0.01, 0.02),
+            100.0,
+            max_relative = 1e-12
+        );
+    }
+
     use super::*;
     use approx::assert_relative_eq;
 

@@ -104,7 +104,7 @@ pub struct Stop {
 }
 
 /// Output settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Output {
     /// Write a history row at most every this many cycles (default 1: every solved state).
     pub every: u64,
@@ -112,6 +112,9 @@ pub struct Output {
     pub vtk: bool,
     /// Write plots.
     pub plots: bool,
+    /// Cycles at which the damage field is written (`damage_NNNNNN.csv`);
+    /// the jump controller lands on each. Increasing.
+    pub snapshots: Vec<u64>,
 }
 
 /// A validated case.
@@ -297,6 +300,15 @@ impl Case {
             )));
         }
 
+        let snapshots = o.snapshots.clone().unwrap_or_default();
+        for (k, &n) in snapshots.iter().enumerate() {
+            if n < 0 || (k > 0 && n <= snapshots[k - 1]) {
+                return Err(CaseError(format!(
+                    "key 'output.snapshots' = {snapshots:?}: must be increasing cycle numbers >= 0"
+                )));
+            }
+        }
+        let snapshots = snapshots.into_iter().map(|n| n as u64).collect();
         Ok(Case {
             geometry: Geometry {
                 width: g.width,
@@ -338,6 +350,7 @@ impl Case {
                 every: every as u64,
                 vtk: o.vtk.unwrap_or(false),
                 plots: o.plots.unwrap_or(false),
+                snapshots,
             },
         })
     }

@@ -97,6 +97,7 @@ pub struct Output {
     pub every: Option<i64>,
     pub vtk: Option<bool>,
     pub plots: Option<bool>,
+    pub snapshots: Option<Vec<i64>>,
 }
 
 /// The whole file.
