@@ -44,18 +44,17 @@ fn bundled_case_writes_history_and_summary() {
     assert_eq!(summary["case"]["geometry"]["diameter"], 0.002);
     assert_eq!(summary["history_columns"]["crack_length"], "m");
     let rows = history.lines().count() - 1;
-    assert_eq!(
-        summary["solves"].as_u64().unwrap(),
-        history
-            .lines()
-            .last()
-            .unwrap()
-            .split(',')
-            .nth(7)
-            .unwrap()
-            .parse::<u64>()
-            .unwrap()
-    );
+    let solves_col = header.split(',').position(|c| c == "solves").unwrap();
+    let last_solves: u64 = history
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(solves_col)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(summary["solves"].as_u64().unwrap(), last_solves);
     assert!(rows > 10);
     std::fs::remove_dir_all(&out).ok();
 }
@@ -157,7 +156,8 @@ fn interrupt_keeps_what_was_written() {
     let text = std::fs::read_to_string(&history).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();
     assert_eq!(rows.len() as u64, summary["cycles"].as_u64().unwrap() + 1);
-    assert!(rows.iter().all(|r| r.split(',').count() == 10));
+    let columns = text.lines().next().unwrap().split(',').count();
+    assert!(rows.iter().all(|r| r.split(',').count() == columns));
     std::fs::remove_dir_all(&dir).ok();
 }
 
