@@ -75,3 +75,22 @@ fn jump_against_cycle_by_cycle() {
 fn k_calibration_against_tada() {
     assert_gates_pass(&validate::kcal(&[0.002]));
 }
+
+#[test]
+fn paris_theory_reproduces_the_spec_numbers() {
+    let r = validate::references().crack_growth;
+    let n = |a0: f64, a1: f64| demfat::theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.08, a0, a1);
+    for (got, want) in [
+        (n(0.010, 0.020), r.paris_a0_10mm_to_20mm),
+        (n(0.010, 0.030), r.paris_a0_10mm_to_30mm),
+        (n(0.005, 0.020), r.paris_a0_5mm_to_20mm),
+        (n(0.005, 0.030), r.paris_a0_5mm_to_30mm),
+    ] {
+        assert!((got - want).abs() < 0.5, "{got} vs {want}");
+    }
+}
+
+#[test]
+fn crack_grows_on_its_line_with_both_tips_in_step() {
+    assert_gates_pass(&validate::crack_growth(0.010, 0.002, 0.0205));
+}
