@@ -248,3 +248,75 @@ fn kcal_writes_its_table() {
         .contains("key 'geometry.crack.half_length' is missing"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_crack_through_the_plate_ends_cleanly() {
+    // a0 = 10 mm, d = 4 mm, no crack-length stop: the crack runs to the
+    // edges and the run ends with its reason, exit 0, and all files written.
+    let dir = std::env::temp_dir().join(format!("demfat-through-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/centre_crack_a0_10mm.toml"
+    ))
+    .unwrap()
+    .replace("diameter = 0.002 ", "diameter = 0.004 ")
+    .replace("crack_length = 0.030", "")
+    .replace("max_cycles = 400", "max_cycles = 3000");
+    std::fs::write(dir.join("c.toml"), text).unwrap();
+    let run = run_cli(dir.join("c.toml").to_str().unwrap(), &dir.join("out"));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(run.stderr.is_empty());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    let reason = summary["stop_reason"].as_str().unwrap();
+    assert!(["separated", "mechanism"].contains(&reason), "{reason}");
+    assert!(summary["final_crack_length"].as_f64().unwrap() > 0.025);
+    let events = std::fs::read_to_string(dir.join("out/events.csv")).unwrap();
+    assert_eq!(
+        events.lines().next().unwrap(),
+        "cycle,contact,x,y,crack_length,delta_g,delta_k,dadn"
+    );
+    assert_eq!(
+        events.lines().count() - 1,
+        summary["ruptures"].as_u64().unwrap() as usize
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn snapshots_are_written_at_their_cycles() {
+    let dir = std::env::temp_dir().join(format!("demfat-snap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/uncracked_plate_stress.toml"
+    ))
+    .unwrap()
+    .replace("diameter = 0.002 ", "diameter = 0.004 ")
+    .replace("max_cycles = 100000", "max_cycles = 300")
+        + "\n[output]\nsnapshots = [7, 150, 299]\n";
+    std::fs::write(dir.join("c.toml"), text).unwrap();
+    let run = run_cli(dir.join("c.toml").to_str().unwrap(), &dir.join("out"));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let history = std::fs::read_to_string(dir.join("out/history.csv")).unwrap();
+    for n in [7, 150, 299] {
+        let snap = std::fs::read_to_string(dir.join(format!("out/damage_{n:06}.csv"))).unwrap();
+        assert_eq!(snap.lines().next().unwrap(), "contact,x,y,damage,broken");
+        assert_eq!(snap.lines().count() - 1, 1940);
+        assert!(
+            history.lines().any(|l| l.starts_with(&format!("{n},"))),
+            "the jumps land on {n}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
