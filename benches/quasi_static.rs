@@ -63,5 +63,5 @@ fn runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kernels, runs);
+criterion_group!(benches, kernels, runs, crack_growth);
 criterion_main!(benches);
