@@ -63,5 +63,19 @@ fn runs(c: &mut Criterion) {
     g.finish();
 }
 
+fn crack_growth(c: &mut Criterion) {
+    let mut g = c.benchmark_group("centre-cracked plate d=2mm");
+    g.sample_size(10);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/centre_crack_a0_5mm.toml"
+    );
+    let case = Case::from_file(std::path::Path::new(path)).unwrap();
+    g.bench_function("a0 = 5 mm to a = 30 mm, jumps", |b| {
+        b.iter(|| simulate(&case))
+    });
+    g.finish();
+}
+
 criterion_group!(benches, kernels, runs, crack_growth);
 criterion_main!(benches);
