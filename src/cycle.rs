@@ -186,7 +186,7 @@ pub fn run(
     let mut previous: Option<PreviousStep> = None;
     let mut growth = model.paris.map(|p| Growth::new(p, state.y.len()));
     if let Some(g) = growth.as_mut() {
-        g.accumulate(&state, &peak.field);
+        g.accumulate(&state, &peak.field, &peak.pairs);
     }
     let mut unstable = false;
     let mut resets = 0u64;
@@ -282,7 +282,7 @@ pub fn run(
         step = cycles;
         cycle += step;
         let Some(g) = growth.as_mut() else { continue };
-        g.accumulate(&state, &peak.field);
+        g.accumulate(&state, &peak.field, &peak.pairs);
         if !state
             .damage
             .iter()
@@ -291,7 +291,7 @@ pub fn run(
         {
             continue;
         }
-        let resolution = g.resolve(model, &mut state, cycle, &rate_d, &peak.pairs);
+        let resolution = g.resolve(model, &mut state, cycle, &rate_d);
         for r in &resolution.ruptures {
             for o in observers.iter_mut() {
                 o.rupture(r)?;
@@ -326,7 +326,7 @@ pub fn run(
                 Err(SolveError::Singular { .. }) => break StopReason::Mechanism,
                 Err(e) => return Err(e.into()),
             };
-            g.accumulate(&state, &peak.field);
+            g.accumulate(&state, &peak.field, &peak.pairs);
             previous = None;
         }
     };

@@ -76,6 +76,11 @@ pub struct Growth {
     previous: Option<ContactField>,
     /// Contacts reset since the previous peak: their path restarts.
     restart: Vec<bool>,
+    /// Pair fields of the latest peak and of the one before it: a tip's
+    /// principal direction is read before the step that took it to D = 1
+    /// (at D = 1 its pairs carry only their other contact's force).
+    latest_pairs: Option<PairField>,
+    earlier_pairs: Option<PairField>,
 }
 
 impl Growth {
@@ -87,12 +92,15 @@ impl Growth {
             since: vec![0; contacts],
             previous: None,
             restart: vec![false; contacts],
+            latest_pairs: None,
+            earlier_pairs: None,
         }
     }
 
-    /// Adds the triangle between the previous peak and `field` to every
-    /// intact contact's energy path.
-    pub fn accumulate(&mut self, state: &DamageState, field: &ContactField) {
+    /// Adds the triangle between the previous peak and this one (`field`,
+    /// `pairs`) to every intact contact's energy path.
+    pub fn accumulate(&mut self, state: &DamageState, field: &ContactField, pairs: &PairField) {
+        self.earlier_pairs = self.latest_pairs.replace(pairs.clone());
         if let Some(a) = &self.previous {
             for c in 0..self.energy.len() {
                 if state.broken[c] || self.restart[c] {
@@ -120,15 +128,13 @@ impl Growth {
     }
 
     /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
-    /// Paris criterion break, all others are reset. `pairs` is the peak's
-    /// pair field (for the tip's principal direction).
+    /// Paris criterion break, all others are reset.
     pub fn resolve(
         &mut self,
         model: &Model,
         state: &mut DamageState,
         cycle: u64,
         rate_d: &[f64],
-        pairs: &PairField,
     ) -> Resolution {
         let l = &model.lattice;
         let at_one: Vec<ContactId> = (0..state.damage.len())
@@ -145,7 +151,9 @@ impl Growth {
             let k = c.idx();
             let mut breaks = false;
             if tip {
-                let cos_psi = contact_stress(l, pairs, c)
+                let pairs = self.earlier_pairs.as_ref().or(self.latest_pairs.as_ref());
+                let cos_psi = pairs
+                    .and_then(|p| contact_stress(l, p, c))
                     .map(|s| s.principal().angle.sin().abs())
                     .unwrap_or(1.0)
                     .max(1e-6);
