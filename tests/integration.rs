@@ -15,6 +15,37 @@ fn run_cli(case: &str, out: &std::path::Path) -> std::process::Output {
         .unwrap()
 }
 
+/// A fresh temporary folder for one test.
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("demfat-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes a bundled case with text replacements (and `extra` appended) into
+/// `dir/c.toml` and returns its path.
+fn case_variant(
+    dir: &std::path::Path,
+    bundled: &str,
+    replace: &[(&str, &str)],
+    extra: &str,
+) -> std::path::PathBuf {
+    let mut text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(bundled),
+    )
+    .unwrap();
+    for (from, to) in replace {
+        assert!(text.contains(from), "{bundled} has no {from:?}");
+        text = text.replace(from, to);
+    }
+    text.push_str(extra);
+    let path = dir.join("c.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 #[test]
 fn bundled_case_writes_history_and_summary() {
     let out = std::env::temp_dir().join(format!("demfat-it-{}", std::process::id()));
@@ -117,16 +148,13 @@ fn jumps_land_on_max_cycles() {
 fn interrupt_keeps_what_was_written() {
     // SIGINT during a long cycle-by-cycle run: exit 130, a complete history
     // up to the last solved state, and a summary that says so.
-    let dir = std::env::temp_dir().join(format!("demfat-int-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let mut case = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/uncracked_plate_stress.toml"
-    ))
-    .unwrap();
-    case = case.replace("jump = true", "jump = false");
-    let path = dir.join("long.toml");
-    std::fs::write(&path, case).unwrap();
+    let dir = temp_dir("int");
+    let path = case_variant(
+        &dir,
+        "uncracked_plate_stress.toml",
+        &[("jump = true", "jump = false")],
+        "",
+    );
     let out = dir.join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
         .arg("run")
@@ -201,22 +229,22 @@ fn stops_at_the_crack_length() {
 
 #[test]
 fn kcal_writes_its_table() {
-    let dir = std::env::temp_dir().join(format!("demfat-kcal-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/uncracked_plate_stress.toml"
-    ))
-    .unwrap()
-    .replace("diameter = 0.002 ", "diameter = 0.004 ")
-    .replace(
-        "[material]",
-        "[geometry.crack]\nhalf_length = 0.01\n\n[material]",
+    let dir = temp_dir("kcal");
+    let path = case_variant(
+        &dir,
+        "uncracked_plate_stress.toml",
+        &[
+            ("diameter = 0.002 ", "diameter = 0.004 "),
+            (
+                "[material]",
+                "[geometry.crack]\nhalf_length = 0.01\n\n[material]",
+            ),
+        ],
+        "",
     );
-    std::fs::write(dir.join("c.toml"), text).unwrap();
     let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
         .args(["kcal"])
-        .arg(dir.join("c.toml"))
+        .arg(&path)
         .arg("--out")
         .arg(dir.join("out"))
         .output()
@@ -253,18 +281,18 @@ fn kcal_writes_its_table() {
 fn a_crack_through_the_plate_ends_cleanly() {
     // a0 = 10 mm, d = 4 mm, no crack-length stop: the crack runs to the
     // edges and the run ends with its reason, exit 0, and all files written.
-    let dir = std::env::temp_dir().join(format!("demfat-through-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/centre_crack_a0_10mm.toml"
-    ))
-    .unwrap()
-    .replace("diameter = 0.002 ", "diameter = 0.004 ")
-    .replace("crack_length = 0.030", "")
-    .replace("max_cycles = 400", "max_cycles = 3000");
-    std::fs::write(dir.join("c.toml"), text).unwrap();
-    let run = run_cli(dir.join("c.toml").to_str().unwrap(), &dir.join("out"));
+    let dir = temp_dir("through");
+    let path = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[
+            ("diameter = 0.002 ", "diameter = 0.004 "),
+            ("crack_length = 0.030", ""),
+            ("max_cycles = 400", "max_cycles = 3000"),
+        ],
+        "",
+    );
+    let run = run_cli(path.to_str().unwrap(), &dir.join("out"));
     assert!(
         run.status.success(),
         "{}",
@@ -291,18 +319,17 @@ fn a_crack_through_the_plate_ends_cleanly() {
 
 #[test]
 fn snapshots_are_written_at_their_cycles() {
-    let dir = std::env::temp_dir().join(format!("demfat-snap-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/cases/uncracked_plate_stress.toml"
-    ))
-    .unwrap()
-    .replace("diameter = 0.002 ", "diameter = 0.004 ")
-    .replace("max_cycles = 100000", "max_cycles = 300")
-        + "\n[output]\nsnapshots = [7, 150, 299]\n";
-    std::fs::write(dir.join("c.toml"), text).unwrap();
-    let run = run_cli(dir.join("c.toml").to_str().unwrap(), &dir.join("out"));
+    let dir = temp_dir("snap");
+    let path = case_variant(
+        &dir,
+        "uncracked_plate_stress.toml",
+        &[
+            ("diameter = 0.002 ", "diameter = 0.004 "),
+            ("max_cycles = 100000", "max_cycles = 300"),
+        ],
+        "\n[output]\nsnapshots = [7, 150, 299]\n",
+    );
+    let run = run_cli(path.to_str().unwrap(), &dir.join("out"));
     assert!(
         run.status.success(),
         "{}",
