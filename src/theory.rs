@@ -57,6 +57,21 @@ pub fn stress_cycles_to_damage(
     scale * sum * h / 3.0
 }
 
+/// Imposed stress: damage after `n` cycles, the inverse of
+/// [`stress_cycles_to_damage`] by bisection (to 1e-12 in D).
+pub fn stress_damage_after(law: &L2r, stress: f64, young: f64, ratio: LoadRatio, n: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0 - 1e-12);
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if stress_cycles_to_damage(law, stress, young, ratio, mid) < n {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Tada's stress intensity factor of a centre crack of half-length `a` in
 /// a plate of width `width` under remote stress `stress`, Pa·√m:
 /// `K = σ sqrt(π a) (1 - 0.025 x² + 0.06 x⁴) sqrt(sec(π x/2))`, `x = 2a/W`.
@@ -98,6 +113,22 @@ mod tests {
             k,
             (std::f64::consts::PI * 0.25).sqrt() * 0.9975 * 2f64.sqrt().sqrt(),
             max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn stress_damage_inverts_the_life() {
+        let law = L2r {
+            alpha: -2.25,
+            beta: 4.0,
+            c: 5e16,
+        };
+        let r = LoadRatio::new(-1.0).unwrap();
+        let n = stress_cycles_to_damage(&law, 1.25e6, 30e9, r, 0.3);
+        assert_relative_eq!(
+            stress_damage_after(&law, 1.25e6, 30e9, r, n),
+            0.3,
+            max_relative = 1e-9
         );
     }
 

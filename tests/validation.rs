@@ -94,3 +94,8 @@ fn paris_theory_reproduces_the_spec_numbers() {
 fn crack_grows_on_its_line_with_both_tips_in_step() {
     assert_gates_pass(&validate::crack_growth(0.010, 0.002, 0.0205));
 }
+
+#[test]
+fn fig18_uncracked_plate_follows_the_damage_law() {
+    assert_gates_pass(&validate::fig18_stiffness(&[0.0]));
+}

@@ -295,3 +295,62 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     }
     checks
 }
+
+/// The article's Fig. 18 plates with crack growth on: the uncracked one
+/// (a0 = 0) must follow the L2R theory under imposed stress (its D = 1
+/// contacts are not tips and are reset), the cracked ones are reported.
+pub fn fig18_stiffness(a0s: &[f64]) -> Vec<Check> {
+    let tol = references().stress_plate.tolerance;
+    let mut checks = Vec::new();
+    for &a0 in a0s {
+        let mut case = centre_cracked_plate(a0, 0.002);
+        case.geometry.crack_half_length = (a0 > 0.0).then_some(a0);
+        case.paris = Some(crate::case::Paris {
+            c: 3e-10,
+            m: 1.03,
+            threshold: None,
+            toughness: None,
+        });
+        case.stop.max_cycles = 400;
+        case.stop.crack_length = Some(0.030);
+        let result = simulate(&case);
+        let label = format!("Fig. 18, a0 = {} mm, d = 2 mm, crack growth on", a0 * 1e3);
+        if a0 == 0.0 {
+            let d = theory::stress_damage_after(
+                &case.damage,
+                case.loading.amplitude,
+                case.material.young,
+                case.loading.ratio,
+                400.0,
+            );
+            checks.push(Check::relative(
+                format!("{label}: stiffness ratio at N = 400"),
+                stiffness_at(&result.history, 400),
+                1.0 - d,
+                tol,
+                "L2R theory under imposed stress, 1 - D(400)",
+            ));
+        } else {
+            for n in [100, 200, 400] {
+                if result.cycles() >= n {
+                    checks.push(Check::info(
+                        format!("{label}: stiffness ratio at N = {n}"),
+                        stiffness_at(&result.history, n),
+                        f64::NAN,
+                        format!("crack length {:.1} mm", 1e3 * crack_at(&result.history, n)),
+                    ));
+                }
+            }
+        }
+    }
+    checks
+}
+
+/// The crack length of the last row at or before cycle `n`, m.
+fn crack_at(history: &[HistoryRow], n: u64) -> f64 {
+    history
+        .iter()
+        .take_while(|r| r.cycle <= n)
+        .last()
+        .map_or(f64::NAN, |r| r.crack_length)
+}

@@ -14,7 +14,7 @@
 mod crack;
 mod uncracked;
 
-pub use crack::{centre_cracked_plate, crack_growth, kcal};
+pub use crack::{centre_cracked_plate, crack_growth, fig18_stiffness, kcal};
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
@@ -310,6 +310,7 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         Box::new(|| jump_against_cycles(0.004, 1.5e6)),
         Box::new(move || kcal(if full { &[0.002, 0.001] } else { &[0.002] })),
         Box::new(|| crack_growth(0.010, 0.002, 0.0205)),
+        Box::new(|| fig18_stiffness(&[0.0, 0.002])),
     ];
     if full {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
