@@ -6,7 +6,11 @@
 //! ([`damage`]) driven by the equivalent strain of contact pairs ([`pairs`]),
 //! solved quasi-statically at the load peaks with a sparse Cholesky
 //! factorisation ([`solver::quasi_static`]) and integrated cycle by cycle or
-//! with adaptive jumps ([`cycle`], [`jump`]).
+//! with adaptive jumps ([`cycle`], [`jump`]). Cracks ([`crack`]) grow where
+//! the damage-rate field puts their tips, by the energy released along a
+//! contact's damage path and the Paris law ([`growth`]); parts cut loose
+//! leave as fragments ([`fragments`]). [`kcal`] calibrates K statically,
+//! [`theory`] holds the closed-form references and [`validate`] the suite.
 //!
 //! Units are SI everywhere (m, Pa, N, s); tension is positive.
 
