@@ -207,3 +207,103 @@ impl Growth {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::centre_cracked_plate;
+    use approx::assert_relative_eq;
+
+    const PARIS: Paris = Paris {
+        c: 3e-10,
+        m: 1.03,
+        threshold: None,
+        toughness: None,
+    };
+
+    fn field(dn: f64, n: f64, dt: f64, t: f64) -> ContactField {
+        ContactField {
+            dn: vec![dn],
+            dt: vec![dt],
+            normal: vec![n],
+            shear: vec![t],
+        }
+    }
+
+    #[test]
+    fn energy_path_adds_the_triangles_of_its_peaks() {
+        // a = (1 um, 10 N), b = (2 um, 5 N): |1e-6 * 5 - 2e-6 * 10| / 2 = 7.5e-6 J;
+        // tangential a = (1 um, 1 N), b = (3 um, 2 N): |2e-6 - 3e-6| / 2 = 0.5e-6 J.
+        let mut g = Growth::new(PARIS, 1);
+        let state = DamageState::undamaged(1);
+        let pairs = PairField::default();
+        g.accumulate(&state, &field(1e-6, 10.0, 1e-6, 1.0), &pairs);
+        assert_eq!(g.energy[0], 0.0);
+        g.accumulate(&state, &field(2e-6, 5.0, 3e-6, 2.0), &pairs);
+        assert_relative_eq!(g.energy[0], 8.0e-6, max_relative = 1e-12);
+        // A reset contact restarts its path at the next peak.
+        g.restart[0] = true;
+        g.energy[0] = 0.0;
+        g.accumulate(&state, &field(9e-6, 1.0, 0.0, 0.0), &pairs);
+        assert_eq!(g.energy[0], 0.0);
+        g.accumulate(&state, &field(9e-6, 0.0, 0.0, 0.0), &pairs);
+        assert_relative_eq!(g.energy[0], 4.5e-6, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_tip_breaks_when_paris_has_had_its_cycles_and_resets_otherwise() {
+        // d = 4 mm plate, a0 = 10 mm. The crossing contact just beyond the right
+        // tip is a tip when its rate is the largest within 2d.
+        let mut case = centre_cracked_plate(0.010, 0.004);
+        case.paris = Some(PARIS);
+        let model = Model::from_case(&case).unwrap();
+        let l = &model.lattice;
+        let state = model.initial_state();
+        let tip = (0..l.contacts.len())
+            .map(ContactId::from_usize)
+            .filter(|&c| model.crack.crosses(l, c) && !state.broken[c.idx()])
+            .filter(|&c| l.midpoint(c)[0] > model.crack.centre_x)
+            .min_by(|a, b| l.midpoint(*a)[0].total_cmp(&l.midpoint(*b)[0]))
+            .unwrap();
+        let mut rate = vec![0.01; l.contacts.len()];
+        rate[tip.idx()] = 0.1;
+        assert!(Growth::is_tip(&model, &state, &rate, tip));
+        let far = ContactId(0);
+        assert!(
+            !Growth::is_tip(&model, &state, &rate, far),
+            "no broken neighbour"
+        );
+        // ΔG = E / (t da) with t = d = 4 mm, da = d/2 (no pair field: cos ψ = 1);
+        // energy 8e-6 J: ΔG = 1 J/m², ΔK = sqrt(3e10) = 1.732e5, c ΔK^m = 3e-10 ΔK^1.03,
+        // Paris time da / (c ΔK^m).
+        let energy = 8e-6;
+        let delta_k = (30e9f64 * 1.0).sqrt();
+        let dadn = 3e-10 * delta_k.powf(1.03);
+        let paris_cycles = 0.002 / dadn;
+        for (cycle, breaks) in [
+            ((paris_cycles * 0.9) as u64, false),
+            (paris_cycles.ceil() as u64, true),
+        ] {
+            let mut g = Growth::new(PARIS, l.contacts.len());
+            g.energy[tip.idx()] = energy;
+            let mut s = state.clone();
+            s.set_y(&model.l2r, tip.idx(), model.l2r.y_at_failure());
+            let res = g.resolve(&model, &mut s, cycle, &rate);
+            assert_eq!(s.broken[tip.idx()], breaks, "cycle {cycle}");
+            if breaks {
+                assert_eq!(res.ruptures.len(), 1);
+                assert_relative_eq!(res.ruptures[0].delta_g, 1.0, max_relative = 1e-12);
+                assert_relative_eq!(res.ruptures[0].delta_k, delta_k, max_relative = 1e-12);
+                assert_relative_eq!(res.ruptures[0].dadn, dadn, max_relative = 1e-12);
+                // The crack grew by one contact: a0 + d/2.
+                assert_relative_eq!(res.ruptures[0].crack_length, 0.012, max_relative = 1e-9);
+                // N_c restarts for the contacts around it.
+                assert!(l.neighbours(tip).all(|n| g.since[n.idx()] == cycle));
+            } else {
+                assert_eq!(res.resets, 1);
+                assert_eq!(s.damage[tip.idx()], 0.0);
+                assert_eq!(g.energy[tip.idx()], 0.0);
+            }
+        }
+    }
+}
