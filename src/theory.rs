@@ -47,14 +47,18 @@ pub fn stress_cycles_to_damage(
 ) -> f64 {
     let p = law.beta + 1.0;
     let scale = p / (law.c * (stress / young).powf(p) * ratio_factor(law, ratio));
-    let f = |x: f64| x.powf(-law.alpha) * (1.0 - x).powf(p);
+    scale * simpson(|x| x.powf(-law.alpha) * (1.0 - x).powf(p), 0.0, d)
+}
+
+/// Composite Simpson rule of `f` over `[a, b]` with 20 000 intervals.
+fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let n = 20_000;
-    let h = d / n as f64;
-    let mut sum = f(0.0) + f(d);
+    let h = (b - a) / n as f64;
+    let mut sum = f(a) + f(b);
     for k in 1..n {
-        sum += f(k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+        sum += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
     }
-    scale * sum * h / 3.0
+    sum * h / 3.0
 }
 
 /// Imposed stress: damage after `n` cycles, the inverse of
@@ -88,18 +92,14 @@ pub fn tada(stress: f64, a: f64, width: f64) -> f64 {
 /// law `da/dN = c ΔK^m` with Tada's K at stress range `stress` (Pa):
 /// `N = ∫ da / (c K(a)^m)`, composite Simpson with 20 000 intervals.
 pub fn paris_cycles(c: f64, m: f64, stress: f64, width: f64, a0: f64, a1: f64) -> f64 {
-    let f = |a: f64| 1.0 / (c * tada(stress, a, width).powf(m));
-    let n = 20_000;
-    let h = (a1 - a0) / n as f64;
-    let mut sum = f(a0) + f(a1);
-    for k in 1..n {
-        sum += f(a0 + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
-    }
-    sum * h / 3.0
+    simpson(|a| 1.0 / (c * tada(stress, a, width).powf(m)), a0, a1)
 }
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
     #[test]
     fn tada_small_crack_is_griffith() {
         // x -> 0: K -> σ sqrt(π a); x = 0.5: (1 - 0.025/4 + 0.06/16) sqrt(sec(π/4)).
@@ -141,9 +141,6 @@ mod tests {
             max_relative = 1e-12
         );
     }
-
-    use super::*;
-    use approx::assert_relative_eq;
 
     #[test]
     fn simpson_against_a_closed_form() {

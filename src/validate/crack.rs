@@ -91,13 +91,14 @@ fn cycles_to_crack(history: &[HistoryRow], a: f64) -> Option<u64> {
         .map(|r| r.cycle)
 }
 
+/// The last row at or before cycle `n`.
+fn row_at(history: &[HistoryRow], n: u64) -> Option<&HistoryRow> {
+    history.iter().take_while(|r| r.cycle <= n).last()
+}
+
 /// The stiffness ratio of the last row at or before cycle `n`.
 fn stiffness_at(history: &[HistoryRow], n: u64) -> f64 {
-    history
-        .iter()
-        .take_while(|r| r.cycle <= n)
-        .last()
-        .map_or(f64::NAN, |r| r.stiffness_ratio)
+    row_at(history, n).map_or(f64::NAN, |r| r.stiffness_ratio)
 }
 
 /// Crack growth on the centre-cracked plate (SPEC §5): the path, the two
@@ -337,20 +338,14 @@ pub fn fig18_stiffness(a0s: &[f64]) -> Vec<Check> {
                         format!("{label}: stiffness ratio at N = {n}"),
                         stiffness_at(&result.history, n),
                         f64::NAN,
-                        format!("crack length {:.1} mm", 1e3 * crack_at(&result.history, n)),
+                        format!(
+                            "crack length {:.1} mm",
+                            1e3 * row_at(&result.history, n).map_or(f64::NAN, |r| r.crack_length)
+                        ),
                     ));
                 }
             }
         }
     }
     checks
-}
-
-/// The crack length of the last row at or before cycle `n`, m.
-fn crack_at(history: &[HistoryRow], n: u64) -> f64 {
-    history
-        .iter()
-        .take_while(|r| r.cycle <= n)
-        .last()
-        .map_or(f64::NAN, |r| r.crack_length)
 }

@@ -99,44 +99,36 @@ fn life_convergence(
     checks
 }
 
-/// The article's plate under imposed strain, R = -1 (SPEC §3).
-pub fn strain_life(diameters: &[f64]) -> Vec<Check> {
-    let r = references().strain_plate;
-    let case = strain_plate();
+/// The plate under imposed strain at the load ratio of `case`, against
+/// SPEC §3's closed form.
+fn strain_life_of(case: &Case, label: &str, diameters: &[f64], tol: f64) -> Vec<Check> {
     let theory = theory::strain_cycles_to_damage(
         &case.damage,
         case.loading.amplitude,
         case.loading.ratio,
         0.5,
     );
-    life_convergence(
+    life_convergence(label, case, diameters, theory, tol)
+}
+
+/// The article's plate under imposed strain, R = -1 (SPEC §3).
+pub fn strain_life(diameters: &[f64]) -> Vec<Check> {
+    let tol = references().strain_plate.tolerance;
+    strain_life_of(
+        &strain_plate(),
         "imposed strain 1.25e-4, R = -1",
-        &case,
         diameters,
-        theory,
-        r.tolerance,
+        tol,
     )
 }
 
 /// The same plate at R = 0.5.
 pub fn ratio_life(diameters: &[f64]) -> Vec<Check> {
-    let r = references().ratio_plate;
+    let tol = references().ratio_plate.tolerance;
     let mut case = strain_plate();
     case.loading.ratio = LoadRatio::new(0.5).expect("R = 0.5");
     case.stop.max_cycles = 1000;
-    let theory = theory::strain_cycles_to_damage(
-        &case.damage,
-        case.loading.amplitude,
-        case.loading.ratio,
-        0.5,
-    );
-    life_convergence(
-        "imposed strain 1.25e-4, R = 0.5",
-        &case,
-        diameters,
-        theory,
-        r.tolerance,
-    )
+    strain_life_of(&case, "imposed strain 1.25e-4, R = 0.5", diameters, tol)
 }
 
 /// The plate under imposed stress 1.25 MPa with the rigid platen (SPEC §3, §7).
