@@ -55,8 +55,8 @@ pub enum StopReason {
     StiffnessRatio,
     /// A tip's K_max reached the toughness `paris.toughness`.
     UnstableFracture,
-    /// The stiffness matrix became singular: part of the lattice hangs on a
-    /// mechanism (a single contact).
+    /// The stiffness matrix stayed singular even with the ground springs
+    /// added at the first mechanism.
     Mechanism,
     /// The crack length reached `stop.crack_length`.
     CrackLength,
@@ -128,6 +128,9 @@ pub struct RunResult {
     pub ruptures: Vec<Rupture>,
     /// Particles that left the lattice as fragments.
     pub fragment_particles: usize,
+    /// The first cycle whose solve met a mechanism and added the ground
+    /// springs of [`crate::model::GROUND_SPRING`] (None: never).
+    pub grounded_at: Option<u64>,
 }
 
 impl RunResult {
@@ -191,6 +194,7 @@ pub fn run(
     let mut unstable = false;
     let mut resets = 0u64;
     let mut fragment_particles = 0;
+    let mut grounded_at = None;
     let stop = loop {
         let (damage_mean, damage_max) = state.damage_stats();
         let row = HistoryRow {
@@ -281,6 +285,9 @@ pub fn run(
         peak = next_peak;
         step = cycles;
         cycle += step;
+        if grounded_at.is_none() && solver.ground_stiffness() > 0.0 {
+            grounded_at = Some(cycle);
+        }
         let Some(g) = growth.as_mut() else { continue };
         g.accumulate(&state, &peak.field, &peak.pairs);
         if !state
@@ -328,6 +335,9 @@ pub fn run(
             };
             g.accumulate(&state, &peak.field, &peak.pairs);
             previous = None;
+            if grounded_at.is_none() && solver.ground_stiffness() > 0.0 {
+                grounded_at = Some(cycle);
+            }
         }
     };
     Ok(RunResult {
@@ -338,6 +348,7 @@ pub fn run(
         state,
         ruptures,
         fragment_particles,
+        grounded_at,
     })
 }
 

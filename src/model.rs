@@ -13,6 +13,12 @@ use crate::pairs::{ContactStrains, PairField, PairGeometry};
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
 use crate::state::DamageState;
 
+/// Ground spring per free DOF, as a fraction of kn, that the solver gets
+/// once damage leaves a mechanism (a cluster hinged on one contact). A
+/// connected lattice of n particles moves by about `n · 1e-9` relative under
+/// it; a hinged cluster carries no load and stays put.
+pub const GROUND_SPRING: f64 = 1e-9;
+
 /// Everything that does not change during a run.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -109,14 +115,23 @@ impl Model {
     }
 
     /// Solves the peak for `state` and evaluates everything the damage law
-    /// and the outputs need.
+    /// and the outputs need. When damage has left a mechanism (the matrix
+    /// is singular), the solver gets ground springs of
+    /// [`GROUND_SPRING`]` · kn` on every particle from then on and the solve
+    /// is repeated once.
     pub fn evaluate(
         &self,
         solver: &mut QuasiStatic,
         state: &DamageState,
     ) -> Result<Peak, SolveError> {
         let factors = state.stiffness_factors();
-        let u = solver.solve(&self.lattice, &self.law, &factors)?;
+        let u = match solver.solve(&self.lattice, &self.law, &factors) {
+            Err(SolveError::Singular { .. }) if solver.ground_stiffness() == 0.0 => {
+                solver.ground_springs(GROUND_SPRING * self.law.springs.kn);
+                solver.solve(&self.lattice, &self.law, &factors)?
+            }
+            u => u?,
+        };
         let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
         let pairs = PairField::evaluate(
             &self.lattice,

@@ -148,6 +148,7 @@ fn write_summary(
         "final_crack_length": result.history.last().map(|r| r.crack_length),
         "ruptures": result.ruptures.len(),
         "fragment_particles": result.fragment_particles,
+        "mechanism_grounded_at_cycle": result.grounded_at,
         "wall_time_s": result.wall.as_secs_f64(),
         "time_in_assembly_s": t.assembly.as_secs_f64(),
         "time_in_factorisation_s": t.factorisation.as_secs_f64(),

@@ -303,7 +303,7 @@ fn a_crack_through_the_plate_ends_cleanly() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
             .unwrap();
     let reason = summary["stop_reason"].as_str().unwrap();
-    assert!(["separated", "mechanism"].contains(&reason), "{reason}");
+    assert_eq!(reason, "separated");
     assert!(summary["final_crack_length"].as_f64().unwrap() > 0.025);
     let events = std::fs::read_to_string(dir.join("out/events.csv")).unwrap();
     assert_eq!(

@@ -205,6 +205,10 @@ pub struct QuasiStatic {
     /// stiffness added there, N/m.
     anchors: Vec<u32>,
     anchor_stiffness: f64,
+    /// Value slot of every diagonal entry but the platen's, and the ground
+    /// spring added there once the run hits a mechanism (0: none).
+    diagonal: Vec<(u32, bool)>,
+    ground: f64,
     /// Cumulative timings of all solves.
     pub timings: SolveTimings,
     /// Number of completed solves.
@@ -261,6 +265,8 @@ impl QuasiStatic {
             mem,
             anchors: Vec::new(),
             anchor_stiffness: 0.0,
+            diagonal: Vec::new(),
+            ground: 0.0,
             timings: SolveTimings::default(),
             solves: 0,
         })
@@ -328,6 +334,13 @@ impl QuasiStatic {
         for &a in &self.anchors {
             self.values[a as usize] += self.anchor_stiffness;
         }
+        for &(a, rotation) in &self.diagonal {
+            self.values[a as usize] += if rotation {
+                self.ground * r * r
+            } else {
+                self.ground
+            };
+        }
         self.timings.assembly += start.elapsed();
     }
 
@@ -341,15 +354,43 @@ impl QuasiStatic {
         for (k, s) in self.dofs.slot.iter().enumerate() {
             if let Slot::Free(r) = s {
                 if fragment[k / 3] && self.dofs.platen != Some(*r) {
-                    let r = *r as usize;
-                    let range = self.col_ptr[r]..self.col_ptr[r + 1];
-                    let at = self.row_idx[range.clone()]
-                        .binary_search(&r)
-                        .expect("diagonal in pattern");
-                    self.anchors.push((range.start + at) as u32);
+                    let slot = self.diagonal_slot(*r as usize);
+                    self.anchors.push(slot);
                 }
             }
         }
+    }
+
+    /// Adds a ground spring of `stiffness` (N/m; N·m/rad times r² on the
+    /// rotations) to every free DOF but the platen's. A tiny one removes the
+    /// mechanisms that damage leaves (a cluster hinged on one contact) while
+    /// changing a connected lattice's response by about `stiffness / kn`
+    /// per particle; a part that carried load through the mechanism then
+    /// moves far and the stiffness ratio collapses.
+    pub fn ground_springs(&mut self, stiffness: f64) {
+        self.ground = stiffness;
+        self.diagonal.clear();
+        for (k, s) in self.dofs.slot.iter().enumerate() {
+            if let Slot::Free(r) = s {
+                if self.dofs.platen != Some(*r) {
+                    self.diagonal
+                        .push((self.diagonal_slot(*r as usize), k % 3 == 2));
+                }
+            }
+        }
+    }
+
+    /// The ground spring set by [`Self::ground_springs`], N/m (0: none).
+    pub fn ground_stiffness(&self) -> f64 {
+        self.ground
+    }
+
+    fn diagonal_slot(&self, r: usize) -> u32 {
+        let range = self.col_ptr[r]..self.col_ptr[r + 1];
+        let at = self.row_idx[range.clone()]
+            .binary_search(&r)
+            .expect("diagonal in pattern");
+        (range.start + at) as u32
     }
 
     /// `K x` for the assembled K (reduced system), using the symmetric

@@ -14,7 +14,7 @@
 mod crack;
 mod uncracked;
 
-pub use crack::{centre_cracked_plate, crack_growth, fig18_stiffness, kcal};
+pub use crack::{centre_cracked_plate, crack_growth, fig18_stiffness, kcal, load_spread};
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
@@ -316,6 +316,10 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
         entries.push(Box::new(|| crack_growth(0.005, 0.002, 0.030)));
         entries.push(Box::new(|| crack_growth(0.010, 0.001, 0.0205)));
+        entries.push(Box::new(|| {
+            load_spread(0.010, 0.002, &[0.99, 0.995, 0.998, 1.0, 1.002, 1.005, 1.01])
+        }));
+        entries.push(Box::new(|| load_spread(0.010, 0.001, &[0.99, 1.0, 1.01])));
     }
     let _ = writeln!(
         out,
