@@ -198,6 +198,21 @@ pub struct ContactField {
     pub shear: Vec<f64>,
 }
 
+/// Dashpots on the relative normal and tangential velocity of each contact
+/// (explicit dynamics): `N += c_n v_n`, `T += c_t v_t`.
+#[derive(Copy, Clone, Debug)]
+pub struct Dashpots<'a> {
+    /// Full velocity vector (3 per particle: vx, vy, ω), m/s and rad/s.
+    pub velocity: &'a [f64],
+    /// Normal coefficient c_n, N·s/m.
+    pub normal: f64,
+    /// Tangential coefficient c_t, N·s/m.
+    pub tangential: f64,
+}
+
+/// Contacts per parallel work item.
+const CHUNK: usize = 2048;
+
 impl ContactField {
     /// Evaluates the contact law on the full displacement vector `u`
     /// (3 DOF per particle: ux, uy, θ). `stiffness_factor[c]` is `1 - D`
@@ -208,29 +223,57 @@ impl ContactField {
         stiffness_factor: &[f64],
         u: &[f64],
     ) -> Self {
+        let mut out = Self::default();
+        out.evaluate_into(lattice, law, stiffness_factor, u, None);
+        out
+    }
+
+    /// [`Self::evaluate`] into this field's buffers, in parallel over
+    /// contacts; with `dashpots`, the forces include the viscous part.
+    pub fn evaluate_into(
+        &mut self,
+        lattice: &crate::lattice::Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        u: &[f64],
+        dashpots: Option<Dashpots>,
+    ) {
+        use rayon::prelude::*;
         let nc = lattice.contacts.len();
-        let mut out = Self {
-            dn: Vec::with_capacity(nc),
-            dt: Vec::with_capacity(nc),
-            normal: Vec::with_capacity(nc),
-            shear: Vec::with_capacity(nc),
-        };
+        for a in [&mut self.dn, &mut self.dt, &mut self.normal, &mut self.shear] {
+            a.resize(nc, 0.0);
+        }
         let r = lattice.radius();
         let cs = &lattice.contacts;
-        for c in 0..nc {
-            let frame = ContactFrame {
-                n: [cs.nx[c], cs.ny[c]],
-                radius: r,
-            };
-            let q = gather(u, cs.i[c].idx(), cs.j[c].idx());
-            let (dn, dt) = frame.relative_displacement(&q);
-            let (n, t) = law.forces(1.0 - stiffness_factor[c], dn, dt);
-            out.dn.push(dn);
-            out.dt.push(dt);
-            out.normal.push(n);
-            out.shear.push(t);
-        }
-        out
+        self.dn
+            .par_chunks_mut(CHUNK)
+            .zip(self.dt.par_chunks_mut(CHUNK))
+            .zip(self.normal.par_chunks_mut(CHUNK))
+            .zip(self.shear.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(k, (((dn, dt), normal), shear))| {
+                for l in 0..dn.len() {
+                    let c = k * CHUNK + l;
+                    let frame = ContactFrame {
+                        n: [cs.nx[c], cs.ny[c]],
+                        radius: r,
+                    };
+                    let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+                    let (n, t) = frame.relative_displacement(&gather(u, i, j));
+                    let (mut fn_, mut ft) = law.forces(1.0 - stiffness_factor[c], n, t);
+                    if let Some(d) = &dashpots {
+                        if stiffness_factor[c] > 0.0 {
+                            let (vn, vt) = frame.relative_displacement(&gather(d.velocity, i, j));
+                            fn_ += d.normal * vn;
+                            ft += d.tangential * vt;
+                        }
+                    }
+                    dn[l] = n;
+                    dt[l] = t;
+                    normal[l] = fn_;
+                    shear[l] = ft;
+                }
+            });
     }
 }
 

@@ -142,7 +142,7 @@ impl Model {
             &state.broken,
             &field,
         );
-        let strains = ContactStrains::average(&self.lattice, &pairs, self.elastic.young);
+        let strains = ContactStrains::average(&self.lattice, &pairs);
         let rates = strains
             .plus
             .iter()

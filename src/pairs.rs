@@ -75,6 +75,9 @@ pub struct PairField {
     pub damage: Vec<f64>,
     /// False when one of the pair's contacts is broken.
     pub exists: Vec<bool>,
+    /// Equivalent strains `[ε̄⁺, ε̄⁻]` of each pair (eq. 11; 0 where the
+    /// pair does not exist).
+    pub equivalent: Vec<[f64; 2]>,
 }
 
 impl PairField {
@@ -89,63 +92,105 @@ impl PairField {
         broken: &[bool],
         field: &ContactField,
     ) -> Self {
-        let np = lattice.pairs.len();
-        let d = lattice.diameter;
-        let cs = &lattice.contacts;
-        let mut out = Self {
-            strain: Vec::with_capacity(np),
-            stress: Vec::with_capacity(np),
-            damage: Vec::with_capacity(np),
-            exists: Vec::with_capacity(np),
-        };
-        let bulk = elastic.young / (1.0 - elastic.poisson);
-        for (p, pair) in lattice.pairs.contacts.iter().enumerate() {
-            let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
-            let mut du = [[0.0; 2]; 2];
-            let mut force = [0.0; 2];
-            for (b, c) in pair.iter().enumerate() {
-                let c = c.idx();
-                let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
-                du[b] = [
-                    field.dn[c] * n[0] + field.dt[c] * t[0],
-                    field.dn[c] * n[1] + field.dt[c] * t[1],
-                ];
-                let s = geometry.apex_sign[p][b];
-                force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
-                force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
-            }
-            // G = [du1 du2] inv, strain = sym(G).
-            let inv = geometry.inv[p];
-            let g = |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
-            let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
-            let n = geometry.cut_normal[p];
-            let t = [-n[1], n[0]];
-            let area = d * thickness;
-            let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
-            let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
-            let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
-            let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
-            out.strain.push(strain);
-            out.stress.push(Sym2::from_frame(n, t, s_nn, s_tt, s_nt));
-            out.damage.push(d_pair);
-            out.exists.push(exists);
-        }
+        let mut out = Self::default();
+        out.evaluate_into(lattice, geometry, elastic, thickness, damage, broken, field);
         out
     }
 
-    /// Equivalent strains of pair `p` (eq. 11) at the peak (`ε̄⁺`, from the
-    /// positive principal stresses) and at the opposite load (`ε̄⁻`, from the
-    /// positive parts of the negated principal stresses):
-    /// `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
-    pub fn equivalent_strains(&self, p: usize, young: f64) -> (f64, f64) {
-        let (first, second) = self.stress[p].principal_values();
-        let modulus = young * (1.0 - self.damage[p]).max(MIN_STIFFNESS_FACTOR);
-        let positive = |a: f64, b: f64| (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt();
-        (
-            positive(first, second) / modulus,
-            positive(-second, -first) / modulus,
-        )
+    /// [`Self::evaluate`] into this field's buffers, in parallel over pairs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_into(
+        &mut self,
+        lattice: &Lattice,
+        geometry: &PairGeometry,
+        elastic: Elastic,
+        thickness: f64,
+        damage: &[f64],
+        broken: &[bool],
+        field: &ContactField,
+    ) {
+        use rayon::prelude::*;
+        let np = lattice.pairs.len();
+        self.strain.resize(np, Sym2::default());
+        self.stress.resize(np, Sym2::default());
+        self.damage.resize(np, 0.0);
+        self.exists.resize(np, false);
+        self.equivalent.resize(np, [0.0; 2]);
+        let d = lattice.diameter;
+        let cs = &lattice.contacts;
+        let bulk = elastic.young / (1.0 - elastic.poisson);
+        let area = d * thickness;
+        const CHUNK: usize = 2048;
+        self.strain
+            .par_chunks_mut(CHUNK)
+            .zip(self.stress.par_chunks_mut(CHUNK))
+            .zip(self.damage.par_chunks_mut(CHUNK))
+            .zip(self.exists.par_chunks_mut(CHUNK))
+            .zip(self.equivalent.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
+                for l in 0..strain_out.len() {
+                    let p = k * CHUNK + l;
+                    let pair = &lattice.pairs.contacts[p];
+                    let mut du = [[0.0; 2]; 2];
+                    let mut force = [0.0; 2];
+                    for (b, c) in pair.iter().enumerate() {
+                        let c = c.idx();
+                        let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
+                        du[b] = [
+                            field.dn[c] * n[0] + field.dt[c] * t[0],
+                            field.dn[c] * n[1] + field.dt[c] * t[1],
+                        ];
+                        let s = geometry.apex_sign[p][b];
+                        force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
+                        force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
+                    }
+                    // G = [du1 du2] inv, strain = sym(G).
+                    let inv = geometry.inv[p];
+                    let g =
+                        |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
+                    let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
+                    let n = geometry.cut_normal[p];
+                    let t = [-n[1], n[0]];
+                    let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
+                    let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
+                    let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
+                    let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
+                    let stress = Sym2::from_frame(n, t, s_nn, s_tt, s_nt);
+                    let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
+                    strain_out[l] = strain;
+                    stress_out[l] = stress;
+                    damage_out[l] = d_pair;
+                    exists_out[l] = exists;
+                    eq_out[l] = if exists {
+                        equivalent_strains(&stress, d_pair, elastic.young)
+                    } else {
+                        [0.0; 2]
+                    };
+                }
+            });
     }
+
+    /// Equivalent strains `(ε̄⁺, ε̄⁻)` of pair `p`, see [`equivalent_strains`].
+    pub fn equivalent_strains(&self, p: usize, young: f64) -> (f64, f64) {
+        let [a, b] = equivalent_strains(&self.stress[p], self.damage[p], young);
+        (a, b)
+    }
+}
+
+/// Equivalent strains of a pair (eq. 11) with stress `stress` and damage
+/// `d_pair` at the peak (`ε̄⁺`, from the positive principal stresses) and at
+/// the opposite load (`ε̄⁻`, from the positive parts of the negated principal
+/// stresses): `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
+#[inline]
+pub fn equivalent_strains(stress: &Sym2, d_pair: f64, young: f64) -> [f64; 2] {
+    let (first, second) = stress.principal_values();
+    let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
+    let positive = |a: f64, b: f64| (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt();
+    [
+        positive(first, second) / modulus,
+        positive(-second, -first) / modulus,
+    ]
 }
 
 /// Smallest `1 - D` used to divide by in the equivalent strain, so that a
@@ -165,36 +210,39 @@ pub struct ContactStrains {
 
 impl ContactStrains {
     /// Averages the pairs' equivalent strains on the contacts.
-    pub fn average(lattice: &Lattice, pairs: &PairField, young: f64) -> Self {
-        let pair_eq: Vec<(f64, f64)> = (0..pairs.stress.len())
-            .map(|p| {
-                if pairs.exists[p] {
-                    pairs.equivalent_strains(p, young)
+    pub fn average(lattice: &Lattice, pairs: &PairField) -> Self {
+        let mut out = Self::default();
+        out.average_into(lattice, pairs);
+        out
+    }
+
+    /// [`Self::average`] into these buffers, in parallel over contacts.
+    pub fn average_into(&mut self, lattice: &Lattice, pairs: &PairField) {
+        use rayon::prelude::*;
+        let nc = lattice.contacts.len();
+        self.plus.resize(nc, 0.0);
+        self.minus.resize(nc, 0.0);
+        self.plus
+            .par_iter_mut()
+            .zip(self.minus.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(c, (plus, minus))| {
+                let (mut sp, mut sm, mut n) = (0.0, 0.0, 0usize);
+                for p in lattice.pairs_of(ContactId::from_usize(c)) {
+                    if pairs.exists[p.idx()] {
+                        let [a, b] = pairs.equivalent[p.idx()];
+                        sp += a;
+                        sm += b;
+                        n += 1;
+                    }
+                }
+                (*plus, *minus) = if n > 0 {
+                    (sp / n as f64, sm / n as f64)
                 } else {
                     (0.0, 0.0)
-                }
-            })
-            .collect();
-        let nc = lattice.contacts.len();
-        let mut out = Self {
-            plus: vec![0.0; nc],
-            minus: vec![0.0; nc],
-        };
-        for c in 0..nc {
-            let (mut sp, mut sm, mut n) = (0.0, 0.0, 0usize);
-            for p in lattice.pairs_of(ContactId::from_usize(c)) {
-                if pairs.exists[p.idx()] {
-                    sp += pair_eq[p.idx()].0;
-                    sm += pair_eq[p.idx()].1;
-                    n += 1;
-                }
-            }
-            if n > 0 {
-                out.plus[c] = sp / n as f64;
-                out.minus[c] = sm / n as f64;
-            }
-        }
-        out
+                };
+            });
     }
 }
 

@@ -193,7 +193,7 @@ fn principal_stresses_of_a_uniform_field_come_back() {
         assert_relative_eq!(plus, sigma / elastic.young, max_relative = 1e-9);
         assert!(minus < 1e-9 * plus);
     }
-    let strains = ContactStrains::average(&l, &pairs, elastic.young);
+    let strains = ContactStrains::average(&l, &pairs);
     for c in 0..n {
         assert_relative_eq!(strains.plus[c], sigma / elastic.young, max_relative = 1e-9);
     }
