@@ -240,7 +240,12 @@ impl ContactField {
     ) {
         use rayon::prelude::*;
         let nc = lattice.contacts.len();
-        for a in [&mut self.dn, &mut self.dt, &mut self.normal, &mut self.shear] {
+        for a in [
+            &mut self.dn,
+            &mut self.dt,
+            &mut self.normal,
+            &mut self.shear,
+        ] {
             a.resize(nc, 0.0);
         }
         let r = lattice.radius();

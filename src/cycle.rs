@@ -95,7 +95,7 @@ pub struct HistoryRow {
 }
 
 /// Receives every solved state of a run.
-pub trait Observer {
+pub trait Observer: Send {
     /// Called once per history row, in order.
     fn record(
         &mut self,
@@ -298,34 +298,19 @@ pub fn run(
         {
             continue;
         }
-        let resolution = g.resolve(model, &mut state, cycle, &rate_d);
-        for r in &resolution.ruptures {
-            for o in observers.iter_mut() {
-                o.rupture(r)?;
-            }
+        let control = solver.dofs().control;
+        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
+        unstable = events.unstable;
+        resets += events.resets;
+        ruptures.extend(events.ruptures);
+        if events.separated {
+            break StopReason::Separated;
         }
-        unstable = resolution.unstable;
-        resets += resolution.resets as u64;
-        if !resolution.ruptures.is_empty() {
-            let conn = connectivity(&model.lattice, &state, solver.dofs().control);
-            if !conn.loaded {
-                ruptures.extend(resolution.ruptures);
-                break StopReason::Separated;
-            }
-            for (p, _) in conn.fragment.iter().enumerate().filter(|(_, f)| **f) {
-                for c in model
-                    .lattice
-                    .contacts_of(crate::ids::ParticleId::from_usize(p))
-                {
-                    state.broken[c.idx()] = true;
-                }
-            }
-            fragment_particles = conn.fragment.iter().filter(|f| **f).count();
-            solver.anchor(&conn.fragment, model.law.springs.kn);
+        if let Some(fragment) = &events.fragment {
+            fragment_particles = fragment.iter().filter(|f| **f).count();
+            solver.anchor(fragment, model.law.springs.kn);
         }
-        let changed = resolution.changed();
-        ruptures.extend(resolution.ruptures);
-        if changed {
+        if events.changed {
             // A rupture or reset is an event: a fresh solve, and the two-step
             // scheme restarts.
             peak = match model.evaluate(solver, &state) {
@@ -350,6 +335,69 @@ pub fn run(
         fragment_particles,
         grounded_at,
     })
+}
+
+/// What resolving the contacts at D = 1 of one state led to.
+pub(crate) struct Events {
+    /// The damage state changed (ruptures or resets).
+    pub changed: bool,
+    /// A tip reached the toughness.
+    pub unstable: bool,
+    /// Contacts reset.
+    pub resets: u64,
+    /// The ruptures, already passed to the observers.
+    pub ruptures: Vec<Rupture>,
+    /// The ruptures cut the section.
+    pub separated: bool,
+    /// After ruptures: the particles that left as fragments (their
+    /// contacts are now broken).
+    pub fragment: Option<Vec<bool>>,
+}
+
+/// Resolves the contacts at D = 1 of `state` at `cycle` with the crack rules
+/// (SPEC §5), reports the ruptures to the observers and, after ruptures,
+/// removes the fragments. Shared by the quasi-static and explicit drivers.
+pub(crate) fn resolve_events(
+    model: &Model,
+    growth: &mut Growth,
+    state: &mut DamageState,
+    cycle: u64,
+    rate_d: &[f64],
+    control: crate::boundary::Control,
+    observers: &mut [&mut dyn Observer],
+) -> std::io::Result<Events> {
+    let resolution = growth.resolve(model, state, cycle, rate_d);
+    for r in &resolution.ruptures {
+        for o in observers.iter_mut() {
+            o.rupture(r)?;
+        }
+    }
+    let mut out = Events {
+        changed: resolution.changed(),
+        unstable: resolution.unstable,
+        resets: resolution.resets as u64,
+        separated: false,
+        fragment: None,
+        ruptures: Vec::new(),
+    };
+    if !resolution.ruptures.is_empty() {
+        let conn = connectivity(&model.lattice, state, control);
+        if !conn.loaded {
+            out.separated = true;
+        } else {
+            for (p, _) in conn.fragment.iter().enumerate().filter(|(_, f)| **f) {
+                for c in model
+                    .lattice
+                    .contacts_of(crate::ids::ParticleId::from_usize(p))
+                {
+                    state.broken[c.idx()] = true;
+                }
+            }
+            out.fragment = Some(conn.fragment);
+        }
+    }
+    out.ruptures = resolution.ruptures;
+    Ok(out)
 }
 
 /// Rates at the start of the last accepted step and its length, for the

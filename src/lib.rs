@@ -20,6 +20,7 @@ pub mod contact;
 pub mod crack;
 pub mod cycle;
 pub mod damage;
+pub mod explicit;
 pub mod fragments;
 pub mod growth;
 pub mod ids;

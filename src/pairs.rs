@@ -128,47 +128,49 @@ impl PairField {
             .zip(self.exists.par_chunks_mut(CHUNK))
             .zip(self.equivalent.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
-                for l in 0..strain_out.len() {
-                    let p = k * CHUNK + l;
-                    let pair = &lattice.pairs.contacts[p];
-                    let mut du = [[0.0; 2]; 2];
-                    let mut force = [0.0; 2];
-                    for (b, c) in pair.iter().enumerate() {
-                        let c = c.idx();
-                        let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
-                        du[b] = [
-                            field.dn[c] * n[0] + field.dt[c] * t[0],
-                            field.dn[c] * n[1] + field.dt[c] * t[1],
-                        ];
-                        let s = geometry.apex_sign[p][b];
-                        force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
-                        force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
+            .for_each(
+                |(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
+                    for l in 0..strain_out.len() {
+                        let p = k * CHUNK + l;
+                        let pair = &lattice.pairs.contacts[p];
+                        let mut du = [[0.0; 2]; 2];
+                        let mut force = [0.0; 2];
+                        for (b, c) in pair.iter().enumerate() {
+                            let c = c.idx();
+                            let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
+                            du[b] = [
+                                field.dn[c] * n[0] + field.dt[c] * t[0],
+                                field.dn[c] * n[1] + field.dt[c] * t[1],
+                            ];
+                            let s = geometry.apex_sign[p][b];
+                            force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
+                            force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
+                        }
+                        // G = [du1 du2] inv, strain = sym(G).
+                        let inv = geometry.inv[p];
+                        let g =
+                            |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
+                        let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
+                        let n = geometry.cut_normal[p];
+                        let t = [-n[1], n[0]];
+                        let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
+                        let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
+                        let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
+                        let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
+                        let stress = Sym2::from_frame(n, t, s_nn, s_tt, s_nt);
+                        let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
+                        strain_out[l] = strain;
+                        stress_out[l] = stress;
+                        damage_out[l] = d_pair;
+                        exists_out[l] = exists;
+                        eq_out[l] = if exists {
+                            equivalent_strains(&stress, d_pair, elastic.young)
+                        } else {
+                            [0.0; 2]
+                        };
                     }
-                    // G = [du1 du2] inv, strain = sym(G).
-                    let inv = geometry.inv[p];
-                    let g =
-                        |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
-                    let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
-                    let n = geometry.cut_normal[p];
-                    let t = [-n[1], n[0]];
-                    let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
-                    let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
-                    let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
-                    let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
-                    let stress = Sym2::from_frame(n, t, s_nn, s_tt, s_nt);
-                    let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
-                    strain_out[l] = strain;
-                    stress_out[l] = stress;
-                    damage_out[l] = d_pair;
-                    exists_out[l] = exists;
-                    eq_out[l] = if exists {
-                        equivalent_strains(&stress, d_pair, elastic.young)
-                    } else {
-                        [0.0; 2]
-                    };
-                }
-            });
+                },
+            );
     }
 
     /// Equivalent strains `(ε̄⁺, ε̄⁻)` of pair `p`, see [`equivalent_strains`].

@@ -7,6 +7,7 @@ use serde_json::json;
 
 use crate::case::{Case, SolverKind};
 use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
+use crate::explicit::{self, integrator::Damping, ExplicitSettings, ExplicitStops};
 use crate::model::Model;
 use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::solver::quasi_static::QuasiStatic;
@@ -51,13 +52,46 @@ pub fn settings(case: &Case) -> RunSettings {
     }
 }
 
+/// Default dashpot coefficient as a fraction of the critical damping
+/// `2 sqrt(kn m/2)` of one contact between two free discs.
+pub const DEFAULT_DAMPING_RATIO: f64 = 0.05;
+
+/// The explicit settings of a case: the time step (checked against the
+/// stable limit, 0.8 of it by default), damping and density.
+pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings, Failure> {
+    let limit = explicit::critical_step(model, case.density);
+    let dt = match case.solver.time_step {
+        Some(dt) if dt > limit => {
+            return Err(Failure::Input(format!(
+                "key 'solver.time_step' = {dt:e} s: above the stable limit {limit:.4e} s of this lattice (2/ω_max, density {} kg/m³)",
+                case.density
+            )))
+        }
+        Some(dt) => dt,
+        None => explicit::DEFAULT_SAFETY * limit,
+    };
+    let c = case.solver.damping.unwrap_or_else(|| {
+        let (m, _) =
+            explicit::integrator::disc_mass(case.density, model.lattice.radius(), model.thickness);
+        DEFAULT_DAMPING_RATIO * 2.0 * (model.law.springs.kn * 0.5 * m).sqrt()
+    });
+    Ok(ExplicitSettings {
+        dt,
+        damping: Damping {
+            normal: c,
+            tangential: c,
+        },
+        density: case.density,
+        frequency: case.loading.frequency,
+        damage_interval: case.solver.damage_interval,
+        threads: std::env::var("DEMFAT_THREADS")
+            .ok()
+            .and_then(|v| v.parse().ok()),
+    })
+}
+
 /// Runs `case`.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
-    if case.solver.kind == SolverKind::Explicit {
-        return Err(Failure::Input(
-            "key 'solver.kind' = \"explicit\": the explicit dynamic mode is not available in this version; use \"quasistatic\"".into(),
-        ));
-    }
     let model = Model::from_case(case)
         .map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
@@ -93,13 +127,27 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     if let Some(p) = progress.as_mut() {
         observers.push(p);
     }
-    let result = cycle::run(
-        &model,
-        &mut solver,
-        &settings(case),
-        &mut observers,
-        opts.interrupt,
-    )?;
+    let result = match case.solver.kind {
+        SolverKind::Quasistatic => cycle::run(
+            &model,
+            &mut solver,
+            &settings(case),
+            &mut observers,
+            opts.interrupt,
+        )?,
+        SolverKind::Explicit => explicit::run(
+            &model,
+            &mut solver,
+            &explicit_settings(case, &model)?,
+            &ExplicitStops {
+                max_cycles: case.stop.max_cycles,
+                stiffness_stop: case.stop.stiffness_ratio,
+                crack_stop: case.stop.crack_length,
+            },
+            &mut observers,
+            opts.interrupt,
+        )?,
+    };
     if let Some(p) = progress.as_ref() {
         p.finish();
     }

@@ -90,6 +90,8 @@ pub struct Solver {
     pub time_step: Option<f64>,
     /// Explicit dashpot coefficient, N·s/m.
     pub damping: Option<f64>,
+    /// Explicit: damage evaluated every this many steps (default 1).
+    pub damage_interval: u64,
 }
 
 /// Stop criteria.
@@ -276,6 +278,13 @@ impl Case {
             None => None,
         };
 
+        let damage_interval = s.damage_interval.unwrap_or(1);
+        if damage_interval < 1 {
+            return Err(CaseError(format!(
+                "key 'solver.damage_interval' = {damage_interval}: must be >= 1 (steps)"
+            )));
+        }
+
         let st = &f.stop;
         if st.max_cycles < 1 {
             return Err(CaseError(format!(
@@ -340,6 +349,7 @@ impl Case {
                 jump_params,
                 time_step,
                 damping,
+                damage_interval: damage_interval as u64,
             },
             stop: Stop {
                 max_cycles: st.max_cycles as u64,

@@ -79,6 +79,7 @@ pub struct Solver {
     pub rate_tolerance: Option<f64>,
     pub time_step: Option<f64>,
     pub damping: Option<f64>,
+    pub damage_interval: Option<i64>,
 }
 
 /// `[stop]`.

@@ -1,0 +1,311 @@
+//! The explicit dynamic mode (SPEC §6, the article's own method): the same
+//! lattice, contact law, pair stresses, damage law and crack rules as the
+//! quasi-static mode, advanced in time by [`integrator`] instead of solved
+//! at the peaks. Damage grows on every rise of each contact's equivalent
+//! strain (the exact Y increment of the rise), evaluated every
+//! `damage_interval` steps and at every load peak. The history row of
+//! cycle N is read at the N-th peak, a quarter period into the cycle
+//! (SPEC §7); the crack rules run there, on the same per-cycle states as in
+//! the quasi-static mode.
+
+pub mod integrator;
+pub mod stable;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::boundary::{top_reaction, Control};
+use crate::cycle::{resolve_events, HistoryRow, Observer, RunError, RunResult, StopReason};
+use crate::growth::Growth;
+use crate::model::{Model, Peak};
+use crate::pairs::{ContactStrains, PairField};
+use crate::solver::quasi_static::{QuasiStatic, SolveError};
+use crate::state::{DamageState, RESIDUAL_STIFFNESS};
+use integrator::{Damping, Dynamics, LoadHistory};
+
+/// Fraction of the critical step used when the case gives none.
+pub const DEFAULT_SAFETY: f64 = 0.8;
+
+/// Explicit settings of a run.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ExplicitSettings {
+    /// Time step, s.
+    pub dt: f64,
+    /// Dashpots.
+    pub damping: Damping,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Loading frequency, Hz.
+    pub frequency: f64,
+    /// Damage evaluated every this many steps (and at every peak).
+    pub damage_interval: u64,
+    /// Worker threads (None: one per core).
+    pub threads: Option<usize>,
+}
+
+/// Per-run limits of the explicit loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExplicitStops {
+    /// Cycles to run at most.
+    pub max_cycles: u64,
+    /// Stop once the stiffness ratio is at or below this.
+    pub stiffness_stop: Option<f64>,
+    /// Stop once the crack length reaches this, m.
+    pub crack_stop: Option<f64>,
+}
+
+/// The critical step `2/ω_max` of the undamaged lattice, s.
+pub fn critical_step(model: &Model, density: f64) -> f64 {
+    2.0 / stable::max_frequency(&model.lattice, &model.law, density, model.thickness)
+}
+
+/// What the explicit run needs to keep between steps for the damage law.
+struct DamageTracker {
+    pairs: PairField,
+    strains: ContactStrains,
+    /// ε̄ of each contact at the previous evaluation.
+    previous: Vec<f64>,
+    /// Stiffness factor `1 - D` the steps use (0 broken, ≥ RESIDUAL_STIFFNESS intact).
+    factors: Vec<f64>,
+}
+
+impl DamageTracker {
+    /// Evaluates the pair strains of the current field and adds the Y of
+    /// every rise of ε̄ since the previous evaluation.
+    fn update(&mut self, model: &Model, state: &mut DamageState, dynamics: &Dynamics, grow: bool) {
+        self.pairs.evaluate_into(
+            &model.lattice,
+            &model.pair_geometry,
+            model.elastic,
+            model.thickness,
+            &state.damage,
+            &state.broken,
+            &dynamics.field,
+        );
+        self.strains.average_into(&model.lattice, &self.pairs);
+        let l2r = &model.l2r;
+        let plus = &self.strains.plus;
+        state
+            .y
+            .par_iter_mut()
+            .zip(state.damage.par_iter_mut())
+            .zip(self.previous.par_iter_mut())
+            .zip(self.factors.par_iter_mut())
+            .zip(state.broken.par_iter())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(c, ((((y, d), prev), factor), broken))| {
+                let e = plus[c];
+                if grow && !*broken && *d < 1.0 && e > *prev {
+                    *y += l2r.rise(*prev, e);
+                    *d = l2r.damage(*y);
+                }
+                *prev = e;
+                *factor = if *broken {
+                    0.0
+                } else {
+                    (1.0 - *d).max(RESIDUAL_STIFFNESS)
+                };
+            });
+    }
+
+    /// After ruptures and resets: the new factors at once.
+    fn refresh_factors(&mut self, state: &DamageState) {
+        self.factors = state.stiffness_factors();
+    }
+}
+
+/// Runs the cycles of `model` explicitly from the undamaged state.
+/// `solver` gives the undamaged quasi-static peak: the reference response
+/// and the start of the motion.
+///
+/// The loop runs inside its own thread pool, so that the parallel passes of
+/// every step are started from a worker (no hand-over to the pool and back
+/// at each of the hundreds of thousands of steps).
+pub fn run(
+    model: &Model,
+    solver: &mut QuasiStatic,
+    settings: &ExplicitSettings,
+    stops: &ExplicitStops,
+    observers: &mut [&mut dyn Observer],
+    interrupt: &AtomicBool,
+) -> Result<RunResult, RunError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = settings.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool
+        .build()
+        .map_err(|e| RunError::Solve(SolveError::Analysis(format!("thread pool: {e}"))))?;
+    pool.install(|| run_in_pool(model, solver, settings, stops, observers, interrupt))
+}
+
+fn run_in_pool(
+    model: &Model,
+    solver: &mut QuasiStatic,
+    settings: &ExplicitSettings,
+    stops: &ExplicitStops,
+    observers: &mut [&mut dyn Observer],
+    interrupt: &AtomicBool,
+) -> Result<RunResult, RunError> {
+    let start = Instant::now();
+    let mut state = model.initial_state();
+    let reference = model.evaluate(solver, &state)?;
+    let undamaged = reference.response;
+    let control = solver.dofs().control;
+    let ratio = model.ratio.value();
+    let load = LoadHistory {
+        mean: 0.5 * (1.0 + ratio),
+        amplitude: 0.5 * (1.0 - ratio),
+        omega: std::f64::consts::TAU * settings.frequency,
+    };
+    let mut dynamics = Dynamics::new(
+        &model.lattice,
+        solver.dofs(),
+        &reference.u,
+        settings.density,
+        model.thickness,
+        load,
+        settings.damping,
+        settings.dt,
+    );
+    let nc = model.lattice.contacts.len();
+    let mut tracker = DamageTracker {
+        pairs: PairField::default(),
+        strains: ContactStrains::default(),
+        previous: vec![0.0; nc],
+        factors: state.stiffness_factors(),
+    };
+    // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
+    dynamics.field.evaluate_into(
+        &model.lattice,
+        &model.law,
+        &tracker.factors,
+        &dynamics.u,
+        None,
+    );
+    tracker.update(model, &mut state, &dynamics, false);
+    let mut growth = model.paris.map(|p| Growth::new(p, nc));
+    if let Some(g) = growth.as_mut() {
+        g.accumulate(&state, &reference.field, &reference.pairs);
+    }
+    let mut history = Vec::new();
+    let mut ruptures = Vec::new();
+    let (mut resets, mut fragment_particles, mut unstable) = (0u64, 0usize, false);
+    let mut damage_at_peak = state.damage.clone();
+    let mut peak = reference;
+    let mut cycle = 0u64;
+    let stop = loop {
+        let (damage_mean, damage_max) = state.damage_stats();
+        let row = HistoryRow {
+            cycle,
+            stiffness_ratio: solver.dofs().stiffness_ratio(peak.response, undamaged),
+            damage_mean,
+            damage_max,
+            crack_length: model.crack_length(&state),
+            broken: state.broken_count(),
+            failed: state.failed_count(),
+            resets,
+            solves: solver.solves,
+            jump: u64::from(cycle > 0),
+            response: peak.response,
+        };
+        for o in observers.iter_mut() {
+            o.record(&row, model, &state, &peak)?;
+        }
+        history.push(row);
+        if unstable {
+            break StopReason::UnstableFracture;
+        }
+        if stops
+            .stiffness_stop
+            .is_some_and(|s| row.stiffness_ratio <= s)
+        {
+            break StopReason::StiffnessRatio;
+        }
+        if stops.crack_stop.is_some_and(|a| row.crack_length >= a) {
+            break StopReason::CrackLength;
+        }
+        if row.stiffness_ratio < crate::cycle::SEPARATION_RATIO {
+            break StopReason::Separated;
+        }
+        if cycle >= stops.max_cycles {
+            break StopReason::MaxCycles;
+        }
+        if interrupt.load(Ordering::Relaxed) {
+            break StopReason::Interrupted;
+        }
+        // Step to the next peak; the field of a step is that of its start.
+        cycle += 1;
+        let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
+        while dynamics.steps < peak_step {
+            dynamics.step(&model.lattice, &model.law, &tracker.factors);
+            if dynamics.steps.is_multiple_of(settings.damage_interval)
+                || dynamics.steps == peak_step
+            {
+                tracker.update(model, &mut state, &dynamics, true);
+            }
+        }
+        let response = match control {
+            Control::Strain => top_reaction(&model.lattice, &dynamics.field),
+            Control::Stress => dynamics.platen_displacement().unwrap_or(f64::NAN),
+        };
+        if !response.is_finite() {
+            return Err(RunError::Solve(SolveError::Analysis(format!(
+                "the explicit motion diverged at cycle {cycle} (time step {:.3e} s too large?)",
+                settings.dt
+            ))));
+        }
+        peak = Peak {
+            u: dynamics.u.clone(),
+            field: dynamics.field.clone(),
+            pairs: tracker.pairs.clone(),
+            strains: tracker.strains.clone(),
+            response,
+            rates: vec![0.0; nc],
+        };
+        let rate_d: Vec<f64> = state
+            .damage
+            .iter()
+            .zip(&damage_at_peak)
+            .map(|(b, a)| (b - a).max(0.0))
+            .collect();
+        damage_at_peak.clone_from(&state.damage);
+        let Some(g) = growth.as_mut() else { continue };
+        g.accumulate(&state, &peak.field, &peak.pairs);
+        if !state
+            .damage
+            .iter()
+            .zip(&state.broken)
+            .any(|(d, b)| *d >= 1.0 && !b)
+        {
+            continue;
+        }
+        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
+        unstable = events.unstable;
+        resets += events.resets;
+        ruptures.extend(events.ruptures);
+        if events.separated {
+            break StopReason::Separated;
+        }
+        if let Some(fragment) = &events.fragment {
+            fragment_particles = fragment.iter().filter(|f| **f).count();
+        }
+        if events.changed {
+            tracker.refresh_factors(&state);
+            damage_at_peak.clone_from(&state.damage);
+        }
+    };
+    Ok(RunResult {
+        history,
+        stop,
+        solves: solver.solves,
+        wall: start.elapsed(),
+        state,
+        ruptures,
+        fragment_particles,
+        grounded_at: None,
+    })
+}

@@ -1,0 +1,173 @@
+//! The explicit dynamic mode against the quasi-static one and against
+//! the invariants of its time stepping (SPEC §6).
+
+use std::process::Command;
+
+use demfat::case::Case;
+use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::model::Model;
+use demfat::solver::quasi_static::QuasiStatic;
+
+fn bundled(name: &str) -> Case {
+    Case::from_file(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("demfat-ex-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn stable_step_of_the_article_plate() {
+    // SPEC §6: at d = 2 mm and ρ = 2400 the lattice's ω_max is 4.54e6 rad/s.
+    let case = bundled("uncracked_plate.toml");
+    let model = Model::from_case(&case).unwrap();
+    let w = demfat::explicit::stable::max_frequency(&model.lattice, &model.law, 2400.0, 0.002);
+    assert!((w / 4.54e6 - 1.0).abs() < 0.005, "ω_max = {w}");
+    // ω_max scales with 1/d (kn ∝ t = d, m ∝ d³).
+    let mut coarse = case.clone();
+    coarse.geometry.diameter = 0.004;
+    coarse.geometry.thickness = 0.004;
+    let m4 = Model::from_case(&coarse).unwrap();
+    let w4 = demfat::explicit::stable::max_frequency(&m4.lattice, &m4.law, 2400.0, 0.004);
+    assert!((w / w4 - 2.0).abs() < 0.02, "{w} / {w4}");
+}
+
+#[test]
+fn a_time_step_above_the_limit_is_an_input_error() {
+    let dir = temp_dir("dt");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_small_plate.toml"),
+    )
+    .unwrap()
+    .replace(
+        "damage_interval = 1 ",
+        "time_step = 1e-5\ndamage_interval = 1 ",
+    );
+    let path = dir.join("c.toml");
+    std::fs::write(&path, text).unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .args(["run", path.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("key 'solver.time_step' = 1e-5 s: above the stable limit 8.85")
+            && err.lines().count() == 1,
+        "{err}"
+    );
+}
+
+#[test]
+fn energy_is_conserved_without_damping_and_damage() {
+    // A small plate on its supports with a free platen, set vibrating by
+    // the quasi-static velocity field, no dashpots: leapfrog keeps the total
+    // energy (kinetic at full steps + spring energy) within 0.5 % over 1e5 steps.
+    let mut case = bundled("uncracked_plate_stress.toml");
+    case.geometry.width = 0.020;
+    case.geometry.height = 0.030;
+    case.geometry.diameter = 0.004;
+    case.geometry.thickness = 0.004;
+    let model = Model::from_case(&case).unwrap();
+    let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    let state = model.initial_state();
+    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let limit = demfat::explicit::critical_step(&model, 2400.0);
+    let still = LoadHistory {
+        mean: 0.0,
+        amplitude: 0.0,
+        omega: 1.0,
+    };
+    let none = Damping {
+        normal: 0.0,
+        tangential: 0.0,
+    };
+    let mut d = Dynamics::new(
+        &model.lattice,
+        qs.dofs(),
+        &peak.u,
+        2400.0,
+        0.004,
+        still,
+        none,
+        0.8 * limit,
+    );
+    // Scale the start velocity so that the motion is a few peak displacements a period.
+    d.v = peak.u.iter().map(|x| x * 1e5).collect();
+    let factors = state.stiffness_factors();
+    let springs = |d: &Dynamics| -> f64 {
+        (0..model.lattice.contacts.len())
+            .map(|c| model.law.energy(0.0, d.field.dn[c], d.field.dt[c]))
+            .sum()
+    };
+    // Total energy at full steps (kinetic from the mean of the two half-step
+    // velocities) and leapfrog's discrete invariant (kinetic from their
+    // product), which a linear system keeps to round-off.
+    let (mut total, mut invariant) = (Vec::new(), Vec::new());
+    for _ in 0..100_000 {
+        let before = d.v.clone();
+        d.step(&model.lattice, &model.law, &factors);
+        let mean: Vec<f64> = before
+            .iter()
+            .zip(&d.v)
+            .map(|(a, b)| 0.5 * (a + b))
+            .collect();
+        let product: f64 = before
+            .iter()
+            .zip(&d.v)
+            .zip(d.mass_per_dof())
+            .map(|((a, b), m)| 0.5 * m * a * b)
+            .sum();
+        let u = springs(&d);
+        total.push(d.kinetic_energy(&mean) + u);
+        invariant.push(product + u);
+    }
+    let window = |e: &[f64]| e.iter().sum::<f64>() / e.len() as f64;
+    let (first, last) = (window(&total[..5000]), window(&total[95_000..]));
+    assert!(first > 0.0);
+    let drift = (last / first - 1.0).abs();
+    assert!(drift < 0.005, "energy drift {drift}");
+    let e0 = invariant[0];
+    let worst = invariant
+        .iter()
+        .map(|e| (e / e0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "discrete invariant moved by {worst}");
+}
+
+#[test]
+fn explicit_follows_the_quasi_static_stiffness_curve() {
+    // SPEC §6 cross-check: d = 4 mm, 40 x 60 mm, imposed strain 2e-4, the
+    // same case quasi-statically and explicitly: stiffness within 2 % for
+    // cycles 1-6 (a boundary contact nears D = 1 in cycle 7, where the
+    // explicit plate localises dynamically).
+    let explicit = bundled("explicit_small_plate.toml");
+    let mut quasi = explicit.clone();
+    quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
+    let ex = demfat::validate::simulate(&explicit);
+    let qs = demfat::validate::simulate(&quasi);
+    assert_eq!(ex.history.len(), 7);
+    assert_eq!(qs.history.len(), 7);
+    for (a, b) in ex.history.iter().zip(&qs.history) {
+        assert_eq!(a.cycle, b.cycle);
+        let diff = (a.stiffness_ratio / b.stiffness_ratio - 1.0).abs();
+        assert!(
+            diff < 0.02,
+            "cycle {}: {} vs {}",
+            a.cycle,
+            a.stiffness_ratio,
+            b.stiffness_ratio
+        );
+    }
+    // The damage really grew (the check is not of an elastic plate).
+    assert!(qs.history[6].stiffness_ratio < 0.6);
+}
