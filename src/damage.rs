@@ -46,8 +46,28 @@ impl L2r {
         if b <= a {
             return 0.0;
         }
+        self.rise_of_powers(self.strain_power(a), self.strain_power(b))
+    }
+
+    /// `ε̄^(β+1)` (0 for ε̄ ≤ 0), the power a rise integrates; by
+    /// multiplication when β+1 is a small integer (the article's β = 4),
+    /// which the explicit mode evaluates for every contact at every step.
+    #[inline]
+    pub fn strain_power(&self, e: f64) -> f64 {
         let p = self.beta + 1.0;
-        self.c * (b.powf(p) - a.max(0.0).powf(p)) / p
+        let e = e.max(0.0);
+        if p == p.round() && (1.0..=16.0).contains(&p) {
+            e.powi(p as i32)
+        } else {
+            e.powf(p)
+        }
+    }
+
+    /// `ΔY` of a rise between the strain powers `pa = a^(β+1)` and
+    /// `pb = b^(β+1)` (see [`Self::strain_power`]): `C (pb - pa)/(β+1)`.
+    #[inline]
+    pub fn rise_of_powers(&self, pa: f64, pb: f64) -> f64 {
+        self.c * (pb - pa) / (self.beta + 1.0)
     }
 
     /// `ΔY` of one load cycle from `λ = R` to `λ = 1` and back, for a contact

@@ -61,20 +61,43 @@ pub fn critical_step(model: &Model, density: f64) -> f64 {
     2.0 / stable::max_frequency(&model.lattice, &model.law, density, model.thickness)
 }
 
-/// What the explicit run needs to keep between steps for the damage law.
-struct DamageTracker {
+/// What the explicit run keeps between steps for the damage law.
+pub struct DamageTracker {
     pairs: PairField,
     strains: ContactStrains,
-    /// ε̄ of each contact at the previous evaluation.
+    /// `ε̄^(β+1)` of each contact at the previous evaluation.
     previous: Vec<f64>,
     /// Stiffness factor `1 - D` the steps use (0 broken, ≥ RESIDUAL_STIFFNESS intact).
     factors: Vec<f64>,
 }
 
 impl DamageTracker {
+    /// For `state`, with no strain history yet (the first
+    /// [`Self::update`] with `grow = false` sets it).
+    pub fn new(state: &DamageState) -> Self {
+        Self {
+            pairs: PairField::default(),
+            strains: ContactStrains::default(),
+            previous: vec![0.0; state.y.len()],
+            factors: state.stiffness_factors(),
+        }
+    }
+
+    /// The stiffness factors `1 - D` the next step uses.
+    pub fn factors(&self) -> &[f64] {
+        &self.factors
+    }
+
     /// Evaluates the pair strains of the current field and adds the Y of
-    /// every rise of ε̄ since the previous evaluation.
-    fn update(&mut self, model: &Model, state: &mut DamageState, dynamics: &Dynamics, grow: bool) {
+    /// every rise of ε̄ since the previous evaluation (`grow = false`: only
+    /// records ε̄).
+    pub fn update(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        dynamics: &Dynamics,
+        grow: bool,
+    ) {
         self.pairs.evaluate_into(
             &model.lattice,
             &model.pair_geometry,
@@ -97,9 +120,9 @@ impl DamageTracker {
             .enumerate()
             .with_min_len(1024)
             .for_each(|(c, ((((y, d), prev), factor), broken))| {
-                let e = plus[c];
+                let e = l2r.strain_power(plus[c]);
                 if grow && !*broken && *d < 1.0 && e > *prev {
-                    *y += l2r.rise(*prev, e);
+                    *y += l2r.rise_of_powers(*prev, e);
                     *d = l2r.damage(*y);
                 }
                 *prev = e;
@@ -172,12 +195,7 @@ fn run_in_pool(
         settings.dt,
     );
     let nc = model.lattice.contacts.len();
-    let mut tracker = DamageTracker {
-        pairs: PairField::default(),
-        strains: ContactStrains::default(),
-        previous: vec![0.0; nc],
-        factors: state.stiffness_factors(),
-    };
+    let mut tracker = DamageTracker::new(&state);
     // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
     dynamics.field.evaluate_into(
         &model.lattice,

@@ -1,0 +1,73 @@
+//! Benchmarks of the explicit dynamic mode on the article's plate
+//! (d = 2 mm, 2726 discs, 7961 contacts, 15 690 pairs): one time step with
+//! the damage evaluated (forces, gathering, integration, pair stresses,
+//! equivalent strains, Y increments), on 1 and 2 threads.
+//!
+//! `cargo bench --bench explicit`. Steps per second = 100 / the time shown.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::explicit::DamageTracker;
+use demfat::model::Model;
+use demfat::solver::quasi_static::QuasiStatic;
+use demfat::validate::strain_plate;
+
+fn steps(c: &mut Criterion) {
+    let case = strain_plate();
+    let model = Model::from_case(&case).unwrap();
+    let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    let mut state = model.initial_state();
+    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let dt = demfat::explicit::DEFAULT_SAFETY * demfat::explicit::critical_step(&model, 2400.0);
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega: std::f64::consts::TAU * 25.0,
+    };
+    let damping = Damping {
+        normal: 0.0295,
+        tangential: 0.0295,
+    };
+    let mut g = c.benchmark_group("explicit d=2mm, 100 steps");
+    g.sample_size(10);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut d = Dynamics::new(
+            &model.lattice,
+            qs.dofs(),
+            &peak.u,
+            2400.0,
+            model.thickness,
+            load,
+            damping,
+            dt,
+        );
+        let mut tracker = DamageTracker::new(&state);
+        g.bench_function(format!("{threads} thread(s), damage every step"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    for _ in 0..100 {
+                        d.step(&model.lattice, &model.law, tracker.factors());
+                        tracker.update(&model, &mut state, &d, true);
+                    }
+                })
+            })
+        });
+        g.bench_function(format!("{threads} thread(s), motion only"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    for _ in 0..100 {
+                        d.step(&model.lattice, &model.law, tracker.factors());
+                    }
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps);
+criterion_main!(benches);
