@@ -8,7 +8,7 @@
 //! Each row is flushed as it is written, so an interrupted run loses nothing.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::Path;
 
 use crate::boundary::Control;
@@ -109,26 +109,29 @@ impl Observer for HistoryCsv {
     }
 }
 
-/// A one-line progress display on a terminal (stderr), at most every 0.2 s.
+/// A progress bar on the terminal (stderr): cycle, cycles/s, ETA against
+/// `stop.max_cycles`, stiffness ratio, crack length. Hidden when stderr is
+/// not a terminal.
 pub struct Progress {
-    last: Option<std::time::Instant>,
-    max_cycles: u64,
+    bar: indicatif::ProgressBar,
 }
 
 impl Progress {
     /// Progress towards `max_cycles`.
     pub fn new(max_cycles: u64) -> Self {
-        Self {
-            last: None,
-            max_cycles,
-        }
+        let bar = indicatif::ProgressBar::new(max_cycles);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} cycle {pos}/{len}  {per_sec}  ETA {eta}  {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Self { bar }
     }
 
-    /// Ends the progress line.
+    /// Ends the bar, leaving its last line.
     pub fn finish(&self) {
-        if self.last.is_some() {
-            eprintln!();
-        }
+        self.bar.abandon();
     }
 }
 
@@ -140,20 +143,13 @@ impl Observer for Progress {
         _: &DamageState,
         _: &Peak,
     ) -> std::io::Result<()> {
-        let now = std::time::Instant::now();
-        if self
-            .last
-            .is_none_or(|t| now.duration_since(t).as_secs_f64() > 0.2)
-        {
-            self.last = Some(now);
-            let mut err = std::io::stderr().lock();
-            write!(
-                err,
-                "\rcycle {:>9} / {}  stiffness {:.4}  damage max {:.4}  solves {}   ",
-                row.cycle, self.max_cycles, row.stiffness_ratio, row.damage_max, row.solves
-            )?;
-            err.flush()?;
-        }
+        self.bar.set_position(row.cycle);
+        self.bar.set_message(format!(
+            "stiffness {:.4}  crack {:.1} mm  solves {}",
+            row.stiffness_ratio,
+            row.crack_length * 1e3,
+            row.solves
+        ));
         Ok(())
     }
 }
@@ -233,17 +229,20 @@ impl Observer for EventsCsv {
 
 /// Writes the damage field at the listed cycles, `damage_NNNNNN.csv`:
 /// `contact` (index), `x`, `y` (m, midpoint), `damage` (-), `broken` (0/1).
+/// With damage maps on, also `damage_map_NNNNNN.png` at the `maps` cycles.
 pub struct Snapshots {
     dir: std::path::PathBuf,
     cycles: Vec<u64>,
+    maps: Vec<u64>,
 }
 
 impl Snapshots {
-    /// Snapshots of `cycles` into `dir`.
-    pub fn new(dir: &Path, cycles: Vec<u64>) -> Self {
+    /// Snapshots of `cycles` and damage maps of `maps` into `dir`.
+    pub fn new(dir: &Path, cycles: Vec<u64>, maps: Vec<u64>) -> Self {
         Self {
             dir: dir.to_path_buf(),
             cycles,
+            maps,
         }
     }
 }
@@ -256,6 +255,14 @@ impl Observer for Snapshots {
         state: &DamageState,
         _: &Peak,
     ) -> std::io::Result<()> {
+        if self.maps.contains(&row.cycle) {
+            crate::plot::map::write_damage_map(
+                &self.dir.join(format!("damage_map_{:06}.png", row.cycle)),
+                &model.lattice,
+                state,
+                row.cycle,
+            )?;
+        }
         if !self.cycles.contains(&row.cycle) {
             return Ok(());
         }

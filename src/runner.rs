@@ -11,6 +11,7 @@ use crate::explicit::{self, integrator::Damping, ExplicitSettings, ExplicitStops
 use crate::model::Model;
 use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::solver::quasi_static::QuasiStatic;
+use crate::vtk::VtkSeries;
 
 /// Why a case could not be run.
 #[derive(Debug, thiserror::Error)]
@@ -90,6 +91,22 @@ pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings,
     })
 }
 
+/// Cycles of the damage maps of `[output] plots`: the snapshot cycles, or
+/// without them a quarter, half and three quarters of `stop.max_cycles`
+/// (the final state gets one too).
+pub fn map_cycles(case: &Case) -> Vec<u64> {
+    if !case.output.snapshots.is_empty() {
+        return case.output.snapshots.clone();
+    }
+    let n = case.stop.max_cycles;
+    let mut v: Vec<u64> = [n / 4, n / 2, 3 * n / 4]
+        .into_iter()
+        .filter(|c| *c > 0)
+        .collect();
+    v.dedup();
+    v
+}
+
 /// Runs `case`.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
     let model = Model::from_case(case)
@@ -106,9 +123,22 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         }
         None => None,
     };
-    let mut snapshots = opts
-        .out
-        .map(|dir| Snapshots::new(dir, case.output.snapshots.clone()));
+    let map_cycles = map_cycles(case);
+    let mut snapshots = opts.out.map(|dir| {
+        Snapshots::new(
+            dir,
+            case.output.snapshots.clone(),
+            if case.output.plots {
+                map_cycles.clone()
+            } else {
+                Vec::new()
+            },
+        )
+    });
+    let mut vtk = match opts.out {
+        Some(dir) if case.output.vtk => Some(VtkSeries::new(dir, case.output.every)?),
+        _ => None,
+    };
     let mut events = match opts.out {
         Some(dir) => Some(EventsCsv::create(&dir.join("events.csv"))?),
         None => None,
@@ -124,14 +154,23 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     if let Some(s) = snapshots.as_mut() {
         observers.push(s);
     }
+    if let Some(v) = vtk.as_mut() {
+        observers.push(v);
+    }
     if let Some(p) = progress.as_mut() {
         observers.push(p);
+    }
+    let mut run_settings = settings(case);
+    if case.output.plots {
+        run_settings.landmarks.extend(&map_cycles);
+        run_settings.landmarks.sort_unstable();
+        run_settings.landmarks.dedup();
     }
     let result = match case.solver.kind {
         SolverKind::Quasistatic => cycle::run(
             &model,
             &mut solver,
-            &settings(case),
+            &run_settings,
             &mut observers,
             opts.interrupt,
         )?,
@@ -153,6 +192,21 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     }
     if let Some(h) = history.as_mut() {
         h.finish()?;
+    }
+    if let Some(v) = vtk.as_mut() {
+        v.finish(&model)?;
+    }
+    if let (Some(dir), true) = (opts.out, case.output.plots) {
+        crate::plot::run_plots(dir, case, &result.history, &result.ruptures)?;
+        let last = result.cycles();
+        if !map_cycles.contains(&last) {
+            crate::plot::map::write_damage_map(
+                &dir.join(format!("damage_map_{last:06}.png")),
+                &model.lattice,
+                &result.state,
+                last,
+            )?;
+        }
     }
     if let Some(dir) = opts.out {
         write_summary(&dir.join("summary.json"), case, &model, &solver, &result)?;

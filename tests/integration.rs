@@ -347,3 +347,61 @@ fn snapshots_are_written_at_their_cycles() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn plots_damage_maps_and_vtk_are_written() {
+    // A cracked plate with [output] plots and vtk: PNG and SVG figures,
+    // damage maps, and VTK XML files that read back with the right counts.
+    let dir = temp_dir("plots");
+    let path = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[
+            ("diameter = 0.002 ", "diameter = 0.004 "),
+            ("max_cycles = 400", "max_cycles = 40"),
+        ],
+        "\n[output]\nplots = true\nvtk = true\nevery = 10\n",
+    );
+    let out = dir.join("out");
+    let run = run_cli(path.to_str().unwrap(), &out);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for stem in ["stiffness", "damage", "crack_length", "delta_k"] {
+        let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
+        assert!(png.len() > 10_000, "{stem}.png is {} bytes", png.len());
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("cycles N") || stem == "delta_k");
+    }
+    // Maps at 10, 20, 30 (a quarter, half, three quarters of 40) and the end.
+    for n in [10, 20, 30, 40] {
+        let png = std::fs::read(out.join(format!("damage_map_{n:06}.png"))).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG");
+    }
+    let model =
+        demfat::model::Model::from_case(&demfat::case::Case::from_file(&path).unwrap()).unwrap();
+    let pvd = std::fs::read_to_string(out.join("history.pvd")).unwrap();
+    let files: Vec<&str> = pvd
+        .lines()
+        .filter_map(|l| l.split("file=\"").nth(1))
+        .map(|f| f.trim_end_matches("\"/>"))
+        .collect();
+    assert_eq!(files.len(), 5, "{pvd}"); // cycles 0, 10, 20, 30, 40
+    for f in files {
+        let vtk = vtkio::Vtk::import(out.join(f)).unwrap();
+        let vtkio::model::DataSet::PolyData { pieces, .. } = vtk.data else {
+            panic!("{f}: not PolyData")
+        };
+        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+            panic!("{f}: piece not inline")
+        };
+        assert_eq!(piece.num_points(), model.lattice.particles.len(), "{f}");
+        let lines = piece.lines.as_ref().unwrap();
+        assert_eq!(lines.num_cells(), model.lattice.contacts.len(), "{f}");
+        let names: Vec<&str> = piece.data.cell.iter().map(|a| a.name()).collect();
+        assert_eq!(names, ["damage", "y", "equivalent_strain", "broken", "tip"]);
+    }
+}

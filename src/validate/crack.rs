@@ -123,6 +123,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
         toughness: None,
     });
     case.stop.crack_length = Some(until);
+    case.stop.stiffness_ratio = None;
     case.stop.max_cycles = 2000;
     let result = simulate(&case);
     let model = crate::model::Model::from_case(&case).expect("model");
@@ -137,7 +138,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     let worst_row = result
         .ruptures
         .iter()
-        .map(|e| (e.y - gap_y).abs() / dy)
+        .map(|e| ((e.y - gap_y).abs() / dy * 1e6).round() / 1e6)
         .fold(0.0, f64::max);
     let on_gap = result
         .ruptures
@@ -170,7 +171,8 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
                 right = right.max(x);
             }
         }
-        worst_tip = worst_tip.max((right - left).abs() / (0.5 * d));
+        // A whole number of contacts (midpoints d/2 apart), up to round-off.
+        worst_tip = worst_tip.max(((right - left).abs() / (0.5 * d)).round());
     }
     checks.push(bounded(
         gated,
@@ -340,6 +342,7 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
                 toughness: None,
             });
             case.stop.crack_length = Some(target);
+            case.stop.stiffness_ratio = None;
             case.stop.max_cycles = 2000;
             let result = simulate(&case);
             cycles_to_crack(&result.history, target).map_or(f64::NAN, |n| n as f64)
