@@ -52,6 +52,10 @@ enum Command {
         /// Include the fine lattices and long runs.
         #[arg(long)]
         full: bool,
+        /// Where to write the report (markdown; its figures go to
+        /// `figures/` beside it).
+        #[arg(long, default_value = "validation/REPORT.md")]
+        report: PathBuf,
     },
 }
 
@@ -67,8 +71,13 @@ fn main() -> ExitCode {
             }
             Err(e) => input_error(&case, &e.to_string()),
         },
-        Command::Validate { full } => {
+        Command::Validate { full, report } => {
             let checks = demfat::validate::run_suite(full, &mut std::io::stdout());
+            if let Err(e) = demfat::validate::report::write(&report, &checks, full) {
+                eprintln!("error: {}: cannot write the report: {e}", report.display());
+                return ExitCode::from(2);
+            }
+            println!("report: {}", report.display());
             if checks.iter().all(|c| c.passed) {
                 ExitCode::SUCCESS
             } else {

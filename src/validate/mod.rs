@@ -12,6 +12,7 @@
 //! finest lattices, with the observed order checked in `--full`.
 
 mod crack;
+pub mod report;
 mod uncracked;
 
 pub use crack::{centre_cracked_plate, crack_growth, fig18_stiffness, kcal, load_spread};
