@@ -56,6 +56,19 @@ pub struct Chart {
     pub series: Vec<Series>,
     /// Logarithmic x and y axes.
     pub log: (bool, bool),
+    /// Where the legend goes (away from the curves).
+    pub legend: Legend,
+}
+
+/// Corner of the legend.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Legend {
+    /// Upper right (falling curves).
+    UpperRight,
+    /// Lower right (rising curves).
+    LowerRight,
+    /// Upper left.
+    UpperLeft,
 }
 
 /// Colour-blind-safe palette (Okabe-Ito).
@@ -203,7 +216,11 @@ impl Chart {
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 18))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(match self.legend {
+                Legend::UpperRight => SeriesLabelPosition::UpperRight,
+                Legend::LowerRight => SeriesLabelPosition::LowerRight,
+                Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+            })
             .draw()
             .map_err(io_error)
     }

@@ -14,7 +14,7 @@ use crate::case::Case;
 use crate::cycle::HistoryRow;
 use crate::growth::Rupture;
 use crate::theory;
-use chart::{Chart, Mark, Series};
+use chart::{Chart, Legend, Mark, Series};
 
 /// Points of the homogeneous L2R prediction `1 - D(N)` (stiffness ratio)
 /// over `0..=n_max`, for an uncracked case.
@@ -111,6 +111,7 @@ pub fn run_plots(
             y_label: "stiffness ratio E/E0 (-)".into(),
             series: stiffness,
             log: (false, false),
+            legend: Legend::UpperRight,
         }
         .write(&dir.join("stiffness"))?,
     );
@@ -121,6 +122,7 @@ pub fn run_plots(
             y_label: "damage D (-)".into(),
             series: damage,
             log: (false, false),
+            legend: Legend::LowerRight,
         }
         .write(&dir.join("damage"))?,
     );
@@ -161,6 +163,7 @@ pub fn run_plots(
                     },
                 ],
                 log: (false, false),
+                legend: Legend::LowerRight,
             }
             .write(&dir.join("crack_length"))?,
         );
@@ -199,6 +202,7 @@ pub fn run_plots(
                     },
                 ],
                 log: (false, false),
+                legend: Legend::UpperLeft,
             }
             .write(&dir.join("delta_k"))?,
         );

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use super::{centre_cracked_plate, simulate, strain_plate, stress_plate, Check, Gate};
-use crate::plot::chart::{Chart, Mark, Series};
+use crate::plot::chart::{Chart, Legend, Mark, Series};
 
 fn cell(v: f64) -> String {
     if v.is_finite() {
@@ -88,6 +88,7 @@ pub fn figures(dir: &Path) -> std::io::Result<Vec<(String, String)>> {
                 },
             ],
             log: (false, false),
+            legend: Legend::UpperLeft,
         }
         .write(&dir.join("kcal"))?;
         out.push((
