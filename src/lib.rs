@@ -35,6 +35,7 @@ pub mod plot;
 pub mod runner;
 pub mod solver;
 pub mod state;
+pub mod sweep;
 pub mod tensor;
 pub mod theory;
 pub mod validate;

@@ -34,6 +34,21 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a family of cases in parallel: DIR/<case>/..., DIR/sweep.csv,
+    /// and DIR/sn.png for an amplitude sweep.
+    Sweep {
+        /// The base case file (TOML).
+        case: PathBuf,
+        /// KEY=V1,V2,... (repeat for the product of several keys).
+        #[arg(long = "vary", required = true)]
+        vary: Vec<String>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Cases run at once (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Static K-calibration of a centre-cracked plate: writes DIR/kcal.csv.
     Kcal {
         /// The case file (TOML), with [geometry.crack] and imposed stress.
@@ -64,6 +79,12 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Run { case, out, quiet } => run(&case, &out, quiet),
         Command::Kcal { case, out } => kcal(&case, &out),
+        Command::Sweep {
+            case,
+            vary,
+            out,
+            jobs,
+        } => sweep(&case, &vary, &out, jobs),
         Command::Check { case } => match Case::from_file(&case) {
             Ok(_) => {
                 println!("{}: ok", case.display());
@@ -142,6 +163,69 @@ fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
         Err(Failure::Input(msg)) => input_error(path, &msg),
         Err(e) => {
             eprintln!("error: {}: {}", path.display(), e);
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn sweep(
+    path: &std::path::Path,
+    vary: &[String],
+    out: &std::path::Path,
+    jobs: Option<usize>,
+) -> ExitCode {
+    use demfat::sweep;
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => return input_error(path, &format!("cannot read the case file: {e}")),
+    };
+    let vary: Vec<sweep::Vary> = match vary.iter().map(|v| sweep::Vary::parse(v)).collect() {
+        Ok(v) => v,
+        Err(e) => return input_error(path, &e),
+    };
+    if let Err(e) = Case::from_toml(&text) {
+        return input_error(path, &e.to_string());
+    }
+    let members = match sweep::members(&text, &vary) {
+        Ok(m) => m,
+        Err(e) => return input_error(path, &e),
+    };
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    match sweep::run(&members, &vary, out, jobs, &interrupt) {
+        Ok(outcomes) => {
+            for (m, o) in members.iter().zip(&outcomes) {
+                println!(
+                    "{}: {} cycles, stop {}, life {}",
+                    m.folder,
+                    o.cycles,
+                    o.stop,
+                    o.life.map_or("-".into(), |n| format!("{n:.2}"))
+                );
+            }
+            if let Some((slope, _)) = sweep::sn_slope(&members, &outcomes) {
+                if sweep::is_amplitude_sweep(&vary) {
+                    println!("S-N slope d log N / d log S = {slope:.4}");
+                }
+            }
+            println!("wrote {}", out.join("sweep.csv").display());
+            if interrupt.load(Ordering::SeqCst) {
+                ExitCode::from(130)
+            } else if outcomes.iter().any(|o| o.stop.starts_with("failed")) {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", out.display());
             ExitCode::from(1)
         }
     }

@@ -405,3 +405,91 @@ fn plots_damage_maps_and_vtk_are_written() {
         assert_eq!(names, ["damage", "y", "equivalent_strain", "broken", "tip"]);
     }
 }
+
+#[test]
+fn amplitude_sweep_gives_the_l2r_s_n_slope() {
+    // SPEC §3: under imposed strain N ∝ ε^-(1+β), so log N against log ε has
+    // slope -(1+β) = -5; the sweep's fit must hit it within 1 %.
+    let dir = temp_dir("sweep");
+    let out = dir.join("out");
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "sweep",
+            "cases/uncracked_plate.toml",
+            "--vary",
+            "loading.amplitude=1.1e-4,1.25e-4,1.6e-4,2e-4",
+            "--vary",
+            "geometry.diameter=0.004",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "loading.amplitude,geometry.diameter,cycles,stop_reason,life,final_crack_length,solves"
+    );
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f[3], "stiffness_ratio", "{l}");
+            (f[0].parse().unwrap(), f[4].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 4);
+    // Least squares of log N on log ε.
+    let xy: Vec<(f64, f64)> = rows.iter().map(|(s, n)| (s.ln(), n.ln())).collect();
+    let k = xy.len() as f64;
+    let (mx, my) = (
+        xy.iter().map(|p| p.0).sum::<f64>() / k,
+        xy.iter().map(|p| p.1).sum::<f64>() / k,
+    );
+    let slope = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / xy.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    assert!((slope / -5.0 - 1.0).abs() < 0.01, "slope {slope}");
+    // One folder per member with its own history.
+    for k in 0..4 {
+        let entry = std::fs::read_dir(&out)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .find(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(&format!("{k:03}_"))
+            })
+            .expect("member folder");
+        assert!(entry.path().join("history.csv").exists());
+    }
+    // An amplitude sweep (the diameter at one value): the S-N plot.
+    assert_eq!(&std::fs::read(out.join("sn.png")).unwrap()[..4], b"\x89PNG");
+}
+
+#[test]
+fn a_sweep_names_the_bad_member_and_key() {
+    let dir = temp_dir("sweep-bad");
+    let run = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "sweep",
+            "cases/uncracked_plate.toml",
+            "--vary",
+            "loading.amplitude=1e-4,-1",
+            "--out",
+        ])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&run.stderr),
+        "error: cases/uncracked_plate.toml: loading.amplitude=-1: key 'loading.amplitude' = -1: must be > 0\n"
+    );
+}

@@ -71,6 +71,32 @@ pub enum Legend {
     UpperLeft,
 }
 
+/// A tick label with at most 4 significant digits, in exponent form for
+/// very small or large values; on a log axis only mantissas 1, 2 and 5 are
+/// labelled (the others stay unlabelled grid lines).
+pub fn tick(v: f64, log: bool) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if log {
+        let mantissa = v / 10f64.powf(v.abs().log10().floor());
+        if ![1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6) {
+            return String::new();
+        }
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        let s = format!("{v:.2e}");
+        // 1.00e-4 -> 1e-4, 2.50e-4 -> 2.5e-4
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
 /// Colour-blind-safe palette (Okabe-Ito).
 pub(crate) const PALETTE: [RGBColor; 6] = [
     RGBColor(0, 114, 178),
@@ -173,8 +199,13 @@ impl Chart {
         X: Ranged<ValueType = f64> + ValueFormatter<f64>,
         Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
+        let (log_x, log_y) = self.log;
+        let fx = move |v: &f64| tick(*v, log_x);
+        let fy = move |v: &f64| tick(*v, log_y);
         chart
             .configure_mesh()
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(("sans-serif", 18))
@@ -223,5 +254,22 @@ impl Chart {
             })
             .draw()
             .map_err(io_error)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn tick_labels() {
+        assert_eq!(tick(0.0, false), "0");
+        assert_eq!(tick(2.5, false), "2.5");
+        assert_eq!(tick(100.0, false), "100");
+        assert_eq!(tick(0.0003, false), "3e-4");
+        assert_eq!(tick(1.25e-4, false), "1.25e-4");
+        assert_eq!(tick(200.0, true), "200");
+        assert_eq!(tick(70.0, true), "");
+        assert_eq!(tick(5e-5, true), "5e-5");
     }
 }
