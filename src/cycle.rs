@@ -46,7 +46,7 @@ pub struct RunSettings {
 }
 
 /// Why a run ended.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// `stop.max_cycles` reached.
@@ -68,7 +68,7 @@ pub enum StopReason {
 }
 
 /// One row of the history (SPEC §8).
-#[derive(Copy, Clone, Debug, PartialEq, Serialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct HistoryRow {
     /// Completed cycles N.
     pub cycle: u64,
@@ -109,6 +109,63 @@ pub trait Observer: Send {
     fn rupture(&mut self, _rupture: &Rupture) -> std::io::Result<()> {
         Ok(())
     }
+
+    /// The observer's state for a checkpoint, taken before a row is
+    /// recorded (so that a resumed run records that row again).
+    fn save(&mut self) -> std::io::Result<serde_json::Value> {
+        Ok(serde_json::Value::Null)
+    }
+
+    /// Back to a state of [`Self::save`].
+    fn restore(&mut self, _saved: &serde_json::Value) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The driver's state at the top of a cycle, before its history row is
+/// recorded: what `demfat run --resume` needs to continue bit for bit. The
+/// current peak is not stored: the resumed run solves the state again,
+/// with the same anchors and ground springs, and gets the same bits.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct DriverCheckpoint {
+    /// Completed cycles.
+    pub cycle: u64,
+    /// Cycles of the step that led here.
+    pub step: u64,
+    /// Damage state.
+    pub state: DamageState,
+    /// Rates and length of the previous step (two-step scheme).
+    pub previous: Option<(Vec<f64>, u64)>,
+    /// Crack growth.
+    pub growth: Option<crate::growth::GrowthCheckpoint>,
+    /// Whether a tip reached the toughness.
+    pub unstable: bool,
+    /// Resets so far.
+    pub resets: u64,
+    /// Fragment particles so far, and the anchored mask.
+    pub fragment_particles: usize,
+    /// Particles anchored to ground as fragments.
+    pub anchored: Option<Vec<bool>>,
+    /// Ground springs (N/m), 0 if none.
+    pub ground: f64,
+    /// First cycle with ground springs.
+    pub grounded_at: Option<u64>,
+    /// Solves so far.
+    pub solves: u64,
+    /// History rows before this one.
+    pub history: Vec<HistoryRow>,
+    /// Ruptures so far.
+    pub ruptures: Vec<Rupture>,
+    /// Observers' states, in the order they were given.
+    pub observers: Vec<serde_json::Value>,
+}
+
+/// Where and how often the driver writes checkpoints.
+pub struct Checkpoints<'a> {
+    /// At most every this many cycles (and at an interrupt).
+    pub every: u64,
+    /// Writes one (atomically).
+    pub sink: &'a mut dyn FnMut(&DriverCheckpoint) -> std::io::Result<()>,
 }
 
 /// What a run produced.
@@ -177,6 +234,21 @@ pub fn run(
     observers: &mut [&mut dyn Observer],
     interrupt: &AtomicBool,
 ) -> Result<RunResult, RunError> {
+    run_from(model, solver, settings, observers, interrupt, None, None)
+}
+
+/// [`run`], writing checkpoints, and starting from `resume` when given
+/// (the observers are restored to its states).
+#[allow(clippy::too_many_arguments)]
+pub fn run_from(
+    model: &Model,
+    solver: &mut QuasiStatic,
+    settings: &RunSettings,
+    observers: &mut [&mut dyn Observer],
+    interrupt: &AtomicBool,
+    mut checkpoints: Option<Checkpoints>,
+    resume: Option<DriverCheckpoint>,
+) -> Result<RunResult, RunError> {
     let start = Instant::now();
     let l2r = &model.l2r;
     let mut state = model.initial_state();
@@ -195,7 +267,49 @@ pub fn run(
     let mut resets = 0u64;
     let mut fragment_particles = 0;
     let mut grounded_at = None;
+    let mut anchored: Option<Vec<bool>> = None;
+    let mut last_checkpoint = 0u64;
+    if let Some(cp) = resume {
+        if let Some(mask) = &cp.anchored {
+            solver.anchor(mask, model.law.springs.kn);
+        }
+        if cp.ground > 0.0 {
+            solver.ground_springs(cp.ground);
+        }
+        state = cp.state;
+        peak = model.evaluate(solver, &state)?;
+        solver.solves = cp.solves;
+        growth = match (model.paris, cp.growth) {
+            (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
+            _ => None,
+        };
+        cycle = cp.cycle;
+        step = cp.step;
+        previous = cp
+            .previous
+            .map(|(rates, cycles)| PreviousStep { rates, cycles });
+        unstable = cp.unstable;
+        resets = cp.resets;
+        fragment_particles = cp.fragment_particles;
+        anchored = cp.anchored;
+        grounded_at = cp.grounded_at;
+        history = cp.history;
+        ruptures = cp.ruptures;
+        last_checkpoint = cycle;
+        for (o, saved) in observers.iter_mut().zip(&cp.observers) {
+            o.restore(saved)?;
+        }
+    }
     let stop = loop {
+        let saved: Vec<serde_json::Value> = if checkpoints.is_some() {
+            observers
+                .iter_mut()
+                .map(|o| o.save())
+                .collect::<std::io::Result<_>>()?
+        } else {
+            Vec::new()
+        };
+        let history_before = history.len();
         let (damage_mean, damage_max) = state.damage_stats();
         let row = HistoryRow {
             cycle,
@@ -214,26 +328,49 @@ pub fn run(
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
-        if unstable {
-            break StopReason::UnstableFracture;
-        }
-        if settings
+        let stop = if unstable {
+            Some(StopReason::UnstableFracture)
+        } else if settings
             .stiffness_stop
             .is_some_and(|s| row.stiffness_ratio <= s)
         {
-            break StopReason::StiffnessRatio;
+            Some(StopReason::StiffnessRatio)
+        } else if settings.crack_stop.is_some_and(|a| row.crack_length >= a) {
+            Some(StopReason::CrackLength)
+        } else if row.stiffness_ratio < SEPARATION_RATIO {
+            Some(StopReason::Separated)
+        } else if cycle >= settings.max_cycles {
+            Some(StopReason::MaxCycles)
+        } else if interrupt.load(Ordering::Relaxed) {
+            Some(StopReason::Interrupted)
+        } else {
+            None
+        };
+        if let Some(cp) = checkpoints.as_mut() {
+            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
+            if due || stop == Some(StopReason::Interrupted) {
+                (cp.sink)(&DriverCheckpoint {
+                    cycle,
+                    step,
+                    state: state.clone(),
+                    previous: previous.as_ref().map(|p| (p.rates.clone(), p.cycles)),
+                    growth: growth.as_ref().map(Growth::checkpoint),
+                    unstable,
+                    resets,
+                    fragment_particles,
+                    anchored: anchored.clone(),
+                    ground: solver.ground_stiffness(),
+                    grounded_at,
+                    solves: solver.solves,
+                    history: history[..history_before].to_vec(),
+                    ruptures: ruptures.clone(),
+                    observers: saved,
+                })?;
+                last_checkpoint = cycle;
+            }
         }
-        if settings.crack_stop.is_some_and(|a| row.crack_length >= a) {
-            break StopReason::CrackLength;
-        }
-        if row.stiffness_ratio < SEPARATION_RATIO {
-            break StopReason::Separated;
-        }
-        if cycle >= settings.max_cycles {
-            break StopReason::MaxCycles;
-        }
-        if interrupt.load(Ordering::Relaxed) {
-            break StopReason::Interrupted;
+        if let Some(stop) = stop {
+            break stop;
         }
         let next_landmark = settings
             .landmarks
@@ -309,6 +446,7 @@ pub fn run(
         if let Some(fragment) = &events.fragment {
             fragment_particles = fragment.iter().filter(|f| **f).count();
             solver.anchor(fragment, model.law.springs.kn);
+            anchored = Some(fragment.clone());
         }
         if events.changed {
             // A rupture or reset is an event: a fresh solve, and the two-step

@@ -26,7 +26,7 @@ use crate::pairs::{contact_stress, PairField};
 use crate::state::DamageState;
 
 /// One contact rupture (a row of `events.csv`).
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Copy, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rupture {
     /// Cycle of the rupture.
     pub cycle: u64,
@@ -83,7 +83,47 @@ pub struct Growth {
     earlier_pairs: Option<PairField>,
 }
 
+/// What of [`Growth`] a checkpoint must keep: the rest is the current
+/// peak's field and pairs, which a resumed run solves again.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct GrowthCheckpoint {
+    energy: Vec<f64>,
+    since: Vec<u64>,
+    restart: Vec<bool>,
+    earlier_pairs: Option<PairField>,
+}
+
 impl Growth {
+    /// The state to checkpoint, taken right after the current peak was
+    /// accumulated.
+    pub fn checkpoint(&self) -> GrowthCheckpoint {
+        GrowthCheckpoint {
+            energy: self.energy.clone(),
+            since: self.since.clone(),
+            restart: self.restart.clone(),
+            earlier_pairs: self.earlier_pairs.clone(),
+        }
+    }
+
+    /// Rebuilds the state of [`Self::checkpoint`] with the re-solved
+    /// current peak (`field`, `pairs`).
+    pub fn restore(
+        paris: Paris,
+        cp: GrowthCheckpoint,
+        field: &ContactField,
+        pairs: &PairField,
+    ) -> Self {
+        Self {
+            paris,
+            energy: cp.energy,
+            since: cp.since,
+            previous: Some(field.clone()),
+            restart: cp.restart,
+            latest_pairs: Some(pairs.clone()),
+            earlier_pairs: cp.earlier_pairs,
+        }
+    }
+
     /// No energy yet, every N_c counted from cycle 0.
     pub fn new(paris: Paris, contacts: usize) -> Self {
         Self {

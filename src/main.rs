@@ -33,6 +33,9 @@ enum Command {
         /// No progress line.
         #[arg(long)]
         quiet: bool,
+        /// Continue an interrupted run from DIR/checkpoint.json.
+        #[arg(long)]
+        resume: bool,
     },
     /// Run a family of cases in parallel: DIR/<case>/..., DIR/sweep.csv,
     /// and DIR/sn.png for an amplitude sweep.
@@ -77,7 +80,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { case, out, quiet } => run(&case, &out, quiet),
+        Command::Run {
+            case,
+            out,
+            quiet,
+            resume,
+        } => run(&case, &out, quiet, resume),
         Command::Kcal { case, out } => kcal(&case, &out),
         Command::Sweep {
             case,
@@ -113,7 +121,7 @@ fn input_error(path: &std::path::Path, msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
+fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool, resume: bool) -> ExitCode {
     let case = match Case::from_file(path) {
         Ok(c) => c,
         Err(e) => return input_error(path, &e.to_string()),
@@ -133,6 +141,7 @@ fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool) -> ExitCode {
         out: Some(out),
         progress,
         interrupt: &interrupt,
+        resume,
     };
     match run_case(&case, &opts) {
         Ok((_, result)) => {

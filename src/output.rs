@@ -46,12 +46,61 @@ pub struct HistoryCsv {
     pending: Option<HistoryRow>,
 }
 
+/// Opens `path` to continue it after a checkpoint (its length is set by
+/// the observer's `restore`), or creates it.
+fn open_output(path: &Path, resume: bool) -> std::io::Result<File> {
+    if resume {
+        std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+    } else {
+        File::create(path)
+    }
+}
+
+/// The current length of a flushed csv writer's file, bytes.
+fn written_bytes(w: &mut csv::Writer<BufWriter<File>>) -> std::io::Result<u64> {
+    // Flushes through the BufWriter into the file.
+    w.flush()?;
+    w.get_ref().get_ref().metadata().map(|m| m.len())
+}
+
+/// Cuts the file of `w` to `bytes` and continues writing at its end.
+fn truncate_to(w: &mut csv::Writer<BufWriter<File>>, bytes: u64) -> std::io::Result<()> {
+    use std::io::{Seek, SeekFrom};
+    w.flush()?;
+    let mut file: &File = w.get_ref().get_ref();
+    if file.metadata()?.len() < bytes {
+        return Err(std::io::Error::other(
+            "the output file is shorter than at the checkpoint: it was changed after the run",
+        ));
+    }
+    file.set_len(bytes)?;
+    file.seek(SeekFrom::End(0))?;
+    Ok(())
+}
+
+fn saved_u64(v: &serde_json::Value, key: &str) -> std::io::Result<u64> {
+    v[key]
+        .as_u64()
+        .ok_or_else(|| std::io::Error::other(format!("checkpoint: no '{key}'")))
+}
+
 impl HistoryCsv {
-    /// Creates `path` and writes the header.
-    pub fn create(path: &Path, control: Control, every: u64) -> std::io::Result<Self> {
-        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
-        writer.write_record(history_columns(control).iter().map(|(n, _)| *n))?;
-        writer.flush()?;
+    /// Creates `path` and writes the header (with `resume`: opens it as it
+    /// is, for [`Observer::restore`]).
+    pub fn create(
+        path: &Path,
+        control: Control,
+        every: u64,
+        resume: bool,
+    ) -> std::io::Result<Self> {
+        let mut writer = csv::Writer::from_writer(BufWriter::new(open_output(path, resume)?));
+        if !resume {
+            writer.write_record(history_columns(control).iter().map(|(n, _)| *n))?;
+            writer.flush()?;
+        }
         Ok(Self {
             writer,
             every,
@@ -89,6 +138,22 @@ impl HistoryCsv {
 }
 
 impl Observer for HistoryCsv {
+    fn save(&mut self) -> std::io::Result<serde_json::Value> {
+        Ok(serde_json::json!({
+            "bytes": written_bytes(&mut self.writer)?,
+            "last_written": self.last_written,
+            "pending": self.pending,
+        }))
+    }
+
+    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
+        truncate_to(&mut self.writer, saved_u64(saved, "bytes")?)?;
+        self.last_written = saved["last_written"].as_u64();
+        self.pending =
+            serde_json::from_value(saved["pending"].clone()).map_err(std::io::Error::other)?;
+        Ok(())
+    }
+
     fn record(
         &mut self,
         row: &HistoryRow,
@@ -183,9 +248,13 @@ pub struct EventsCsv {
 }
 
 impl EventsCsv {
-    /// Creates `path` and writes the header.
-    pub fn create(path: &Path) -> std::io::Result<Self> {
-        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
+    /// Creates `path` and writes the header (with `resume`: opens it as it
+    /// is, for [`Observer::restore`]).
+    pub fn create(path: &Path, resume: bool) -> std::io::Result<Self> {
+        let mut writer = csv::Writer::from_writer(BufWriter::new(open_output(path, resume)?));
+        if resume {
+            return Ok(Self { writer });
+        }
         writer.write_record([
             "cycle",
             "contact",
@@ -202,6 +271,14 @@ impl EventsCsv {
 }
 
 impl Observer for EventsCsv {
+    fn save(&mut self) -> std::io::Result<serde_json::Value> {
+        Ok(serde_json::json!({ "bytes": written_bytes(&mut self.writer)? }))
+    }
+
+    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
+        truncate_to(&mut self.writer, saved_u64(saved, "bytes")?)
+    }
+
     fn record(
         &mut self,
         _: &HistoryRow,

@@ -65,7 +65,7 @@ impl PairGeometry {
 }
 
 /// Strain and stress of every pair for one solved state.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct PairField {
     /// Symmetric strain ε of each pair.
     pub strain: Vec<Sym2>,

@@ -39,6 +39,54 @@ pub struct RunOptions<'a> {
     pub progress: bool,
     /// Set to stop the run after the current step.
     pub interrupt: &'a AtomicBool,
+    /// Continue from `out/checkpoint.json` (written every
+    /// `output.checkpoint_every` cycles and at an interrupt).
+    pub resume: bool,
+}
+
+/// What `checkpoint.json` holds: the case it belongs to and the driver state.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CheckpointFile {
+    case: serde_json::Value,
+    driver: crate::cycle::DriverCheckpoint,
+}
+
+/// Writes `checkpoint.json` atomically (a partial file never replaces a
+/// good one: written beside it, synced, renamed).
+fn write_checkpoint(path: &Path, file: &CheckpointFile) -> std::io::Result<()> {
+    use std::io::Write;
+    let tmp = path.with_extension("json.tmp");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        serde_json::to_writer(&mut f, file)?;
+        f.flush()?;
+        f.get_ref().sync_all()?;
+    }
+    std::fs::rename(tmp, path)
+}
+
+fn read_checkpoint(dir: &Path, case: &Case) -> Result<crate::cycle::DriverCheckpoint, Failure> {
+    let path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        Failure::Input(format!(
+            "--resume: cannot read {}: {e} (nothing to resume)",
+            path.display()
+        ))
+    })?;
+    let file: CheckpointFile = serde_json::from_str(&text).map_err(|e| {
+        Failure::Input(format!(
+            "--resume: {} is not a checkpoint: {e}",
+            path.display()
+        ))
+    })?;
+    let now = serde_json::to_value(case).map_err(|e| Failure::Input(e.to_string()))?;
+    if file.case != now {
+        return Err(Failure::Input(format!(
+            "--resume: {} belongs to a different case; run without --resume to start again",
+            path.display()
+        )));
+    }
+    Ok(file.driver)
 }
 
 /// The driver settings of a case.
@@ -111,6 +159,18 @@ pub fn map_cycles(case: &Case) -> Vec<u64> {
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
     let model = Model::from_case(case)
         .map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
+    let resume = match (opts.resume, opts.out) {
+        (true, Some(dir)) => {
+            if case.solver.kind == SolverKind::Explicit {
+                return Err(Failure::Input(
+                    "--resume: the explicit mode has no checkpoints yet; run it again without --resume".into(),
+                ));
+            }
+            Some(read_checkpoint(dir, case)?)
+        }
+        _ => None,
+    };
+    let resuming = resume.is_some();
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
     let mut history = match opts.out {
         Some(dir) => {
@@ -119,6 +179,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
                 &dir.join("history.csv"),
                 case.loading.control,
                 case.output.every,
+                resuming,
             )?)
         }
         None => None,
@@ -140,7 +201,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         _ => None,
     };
     let mut events = match opts.out {
-        Some(dir) => Some(EventsCsv::create(&dir.join("events.csv"))?),
+        Some(dir) => Some(EventsCsv::create(&dir.join("events.csv"), resuming)?),
         None => None,
     };
     let mut progress = opts.progress.then(|| Progress::new(case.stop.max_cycles));
@@ -167,13 +228,34 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         run_settings.landmarks.dedup();
     }
     let result = match case.solver.kind {
-        SolverKind::Quasistatic => cycle::run(
-            &model,
-            &mut solver,
-            &run_settings,
-            &mut observers,
-            opts.interrupt,
-        )?,
+        SolverKind::Quasistatic => {
+            let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
+            let mut sink = |cp: &crate::cycle::DriverCheckpoint| -> std::io::Result<()> {
+                match opts.out {
+                    Some(dir) => write_checkpoint(
+                        &dir.join("checkpoint.json"),
+                        &CheckpointFile {
+                            case: case_value.clone(),
+                            driver: cp.clone(),
+                        },
+                    ),
+                    None => Ok(()),
+                }
+            };
+            let checkpoints = opts.out.map(|_| cycle::Checkpoints {
+                every: case.output.checkpoint_every,
+                sink: &mut sink,
+            });
+            cycle::run_from(
+                &model,
+                &mut solver,
+                &run_settings,
+                &mut observers,
+                opts.interrupt,
+                checkpoints,
+                resume,
+            )?
+        }
         SolverKind::Explicit => explicit::run(
             &model,
             &mut solver,

@@ -10,7 +10,7 @@ use crate::damage::L2r;
 pub const RESIDUAL_STIFFNESS: f64 = 1e-6;
 
 /// Damage state of every contact.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DamageState {
     /// L2R variable `Y = D^(1-α)/(1-α)` of each contact.
     pub y: Vec<f64>,

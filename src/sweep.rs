@@ -171,6 +171,7 @@ pub fn run(
                     out: Some(&out),
                     progress: false,
                     interrupt,
+                    resume: false,
                 };
                 match run_case(&m.case, &opts) {
                     Ok((_, r)) => Outcome {

@@ -3,7 +3,7 @@
 use std::ops::{Add, Mul};
 
 /// Symmetric tensor `[[xx, xy], [xy, yy]]` (Pa for stress, - for strain).
-#[derive(Copy, Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Copy, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sym2 {
     /// xx component.
     pub xx: f64,

@@ -153,6 +153,31 @@ fn tips(model: &Model, state: &DamageState, peak: &Peak) -> Vec<bool> {
 }
 
 impl Observer for VtkSeries {
+    fn save(&mut self) -> std::io::Result<serde_json::Value> {
+        Ok(serde_json::json!({
+            "last_written": self.last_written,
+            "written": self.written,
+        }))
+    }
+
+    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
+        self.last_written = saved["last_written"].as_u64();
+        self.written =
+            serde_json::from_value(saved["written"].clone()).map_err(std::io::Error::other)?;
+        self.pending = None;
+        // Files the interrupted run wrote after the checkpoint go: the
+        // resumed run writes its own.
+        let keep: std::collections::HashSet<&str> =
+            self.written.iter().map(|(_, f)| f.as_str()).collect();
+        for entry in std::fs::read_dir(self.dir.join("vtk"))? {
+            let name = format!("vtk/{}", entry?.file_name().to_string_lossy());
+            if name.ends_with(".vtp") && !keep.contains(name.as_str()) {
+                std::fs::remove_file(self.dir.join(&name))?;
+            }
+        }
+        Ok(())
+    }
+
     fn record(
         &mut self,
         row: &HistoryRow,

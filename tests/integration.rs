@@ -493,3 +493,100 @@ fn a_sweep_names_the_bad_member_and_key() {
         "error: cases/uncracked_plate.toml: loading.amplitude=-1: key 'loading.amplitude' = -1: must be > 0\n"
     );
 }
+
+#[test]
+fn an_interrupted_run_resumes_to_the_same_files() {
+    // SIGINT at an arbitrary point of a cracked-plate run (damage, ruptures,
+    // resets, jumps), `--resume`, and the history and events are those of
+    // an uninterrupted run, byte for byte.
+    let dir = temp_dir("resume");
+    let path = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[],
+        "\n[output]\ncheckpoint_every = 15\nevery = 3\n",
+    );
+    let full = dir.join("full");
+    let run = run_cli(path.to_str().unwrap(), &full);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let part = dir.join("part");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&part)
+        .arg("--quiet")
+        .spawn()
+        .unwrap();
+    // Interrupt once the crack has started to grow (events written).
+    let events = part.join("events.csv");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::fs::read_to_string(&events).map_or(0, |h| h.lines().count()) < 4 {
+        assert!(std::time::Instant::now() < deadline, "no ruptures");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let cut = std::fs::read_to_string(part.join("history.csv")).unwrap();
+    let full_history = std::fs::read_to_string(full.join("history.csv")).unwrap();
+    assert!(
+        cut.len() < full_history.len(),
+        "the run was not interrupted"
+    );
+    let resumed = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&part)
+        .args(["--quiet", "--resume"])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(part.join("history.csv")).unwrap(),
+        full_history
+    );
+    assert_eq!(
+        std::fs::read_to_string(part.join("events.csv")).unwrap(),
+        std::fs::read_to_string(full.join("events.csv")).unwrap()
+    );
+    // A checkpoint of another case is refused with a one-line reason.
+    let other = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[("amplitude = 1.25e6", "amplitude = 1.2e6")],
+        "",
+    );
+    let refused = run_cli_args(&other, &part, &["--resume"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("belongs to a different case"));
+}
+
+fn run_cli_args(
+    case: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap()
+}

@@ -117,6 +117,9 @@ pub struct Output {
     /// Cycles at which the damage field is written (`damage_NNNNNN.csv`);
     /// the jump controller lands on each. Increasing.
     pub snapshots: Vec<u64>,
+    /// Write `checkpoint.json` at most every this many cycles (and on
+    /// Ctrl-C), for `demfat run --resume`.
+    pub checkpoint_every: u64,
 }
 
 /// A validated case.
@@ -141,6 +144,9 @@ pub struct Case {
     /// Output.
     pub output: Output,
 }
+
+/// Default cycles between checkpoints.
+pub const DEFAULT_CHECKPOINT_EVERY: u64 = 100;
 
 /// Default density, kg/m³ (the article gives none).
 pub const DEFAULT_DENSITY: f64 = 2400.0;
@@ -302,6 +308,14 @@ impl Case {
             .transpose()?;
 
         let o = f.output.clone().unwrap_or_default();
+        let checkpoint_every = o
+            .checkpoint_every
+            .unwrap_or(DEFAULT_CHECKPOINT_EVERY as i64);
+        if checkpoint_every < 1 {
+            return Err(CaseError(format!(
+                "key 'output.checkpoint_every' = {checkpoint_every}: must be >= 1 (cycles)"
+            )));
+        }
         let every = o.every.unwrap_or(1);
         if every < 1 {
             return Err(CaseError(format!(
@@ -361,6 +375,7 @@ impl Case {
                 vtk: o.vtk.unwrap_or(false),
                 plots: o.plots.unwrap_or(false),
                 snapshots,
+                checkpoint_every: checkpoint_every as u64,
             },
         })
     }

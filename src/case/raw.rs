@@ -99,6 +99,7 @@ pub struct Output {
     pub vtk: Option<bool>,
     pub plots: Option<bool>,
     pub snapshots: Option<Vec<i64>>,
+    pub checkpoint_every: Option<i64>,
 }
 
 /// The whole file.

@@ -269,6 +269,7 @@ pub fn simulate(case: &Case) -> RunResult {
             out: None,
             progress: false,
             interrupt: &stop,
+            resume: false,
         },
     )
     .expect("validation case runs")
