@@ -94,6 +94,78 @@ pub struct HistoryRow {
     pub response: f64,
 }
 
+impl HistoryRow {
+    /// The row of a solved state: `undamaged` is the reference response,
+    /// `jump` the cycles of the step that led here.
+    #[allow(clippy::too_many_arguments)]
+    pub fn of(
+        model: &Model,
+        state: &DamageState,
+        peak: &Peak,
+        dofs: &crate::boundary::DofMap,
+        undamaged: f64,
+        cycle: u64,
+        resets: u64,
+        solves: u64,
+        jump: u64,
+    ) -> Self {
+        let (damage_mean, damage_max) = state.damage_stats();
+        Self {
+            cycle,
+            stiffness_ratio: dofs.stiffness_ratio(peak.response, undamaged),
+            damage_mean,
+            damage_max,
+            crack_length: model.crack_length(state),
+            broken: state.broken_count(),
+            failed: state.failed_count(),
+            resets,
+            solves,
+            jump,
+            response: peak.response,
+        }
+    }
+}
+
+/// The limits a run stops at (both drivers).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Cycles to run at most.
+    pub max_cycles: u64,
+    /// Stop once the stiffness ratio is at or below this.
+    pub stiffness_stop: Option<f64>,
+    /// Stop once the crack length reaches this, m.
+    pub crack_stop: Option<f64>,
+}
+
+impl Limits {
+    /// Why the run stops at `row`, if it does.
+    pub fn reached(
+        &self,
+        row: &HistoryRow,
+        unstable: bool,
+        interrupt: &AtomicBool,
+    ) -> Option<StopReason> {
+        if unstable {
+            Some(StopReason::UnstableFracture)
+        } else if self
+            .stiffness_stop
+            .is_some_and(|s| row.stiffness_ratio <= s)
+        {
+            Some(StopReason::StiffnessRatio)
+        } else if self.crack_stop.is_some_and(|a| row.crack_length >= a) {
+            Some(StopReason::CrackLength)
+        } else if row.stiffness_ratio < SEPARATION_RATIO {
+            Some(StopReason::Separated)
+        } else if row.cycle >= self.max_cycles {
+            Some(StopReason::MaxCycles)
+        } else if interrupt.load(Ordering::Relaxed) {
+            Some(StopReason::Interrupted)
+        } else {
+            None
+        }
+    }
+}
+
 /// Receives every solved state of a run.
 pub trait Observer: Send {
     /// Called once per history row, in order.
@@ -310,42 +382,27 @@ pub fn run_from(
             Vec::new()
         };
         let history_before = history.len();
-        let (damage_mean, damage_max) = state.damage_stats();
-        let row = HistoryRow {
+        let row = HistoryRow::of(
+            model,
+            &state,
+            &peak,
+            solver.dofs(),
+            undamaged,
             cycle,
-            stiffness_ratio: solver.dofs().stiffness_ratio(peak.response, undamaged),
-            damage_mean,
-            damage_max,
-            crack_length: model.crack_length(&state),
-            broken: state.broken_count(),
-            failed: state.failed_count(),
             resets,
-            solves: solver.solves,
-            jump: step,
-            response: peak.response,
-        };
+            solver.solves,
+            step,
+        );
         for o in observers.iter_mut() {
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
-        let stop = if unstable {
-            Some(StopReason::UnstableFracture)
-        } else if settings
-            .stiffness_stop
-            .is_some_and(|s| row.stiffness_ratio <= s)
-        {
-            Some(StopReason::StiffnessRatio)
-        } else if settings.crack_stop.is_some_and(|a| row.crack_length >= a) {
-            Some(StopReason::CrackLength)
-        } else if row.stiffness_ratio < SEPARATION_RATIO {
-            Some(StopReason::Separated)
-        } else if cycle >= settings.max_cycles {
-            Some(StopReason::MaxCycles)
-        } else if interrupt.load(Ordering::Relaxed) {
-            Some(StopReason::Interrupted)
-        } else {
-            None
-        };
+        let stop = Limits {
+            max_cycles: settings.max_cycles,
+            stiffness_stop: settings.stiffness_stop,
+            crack_stop: settings.crack_stop,
+        }
+        .reached(&row, unstable, interrupt);
         if let Some(cp) = checkpoints.as_mut() {
             let due = cycle >= last_checkpoint + cp.every && stop.is_none();
             if due || stop == Some(StopReason::Interrupted) {
@@ -427,12 +484,7 @@ pub fn run_from(
         }
         let Some(g) = growth.as_mut() else { continue };
         g.accumulate(&state, &peak.field, &peak.pairs);
-        if !state
-            .damage
-            .iter()
-            .zip(&state.broken)
-            .any(|(d, b)| *d >= 1.0 && !b)
-        {
+        if !state.has_failed_intact() {
             continue;
         }
         let control = solver.dofs().control;

@@ -7,7 +7,7 @@ use serde_json::json;
 
 use crate::case::{Case, SolverKind};
 use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
-use crate::explicit::{self, integrator::Damping, ExplicitSettings, ExplicitStops};
+use crate::explicit::{self, integrator::Damping, ExplicitSettings};
 use crate::model::Model;
 use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::solver::quasi_static::QuasiStatic;
@@ -260,7 +260,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
             &model,
             &mut solver,
             &explicit_settings(case, &model)?,
-            &ExplicitStops {
+            &cycle::Limits {
                 max_cycles: case.stop.max_cycles,
                 stiffness_stop: case.stop.stiffness_ratio,
                 crack_stop: case.stop.crack_length,

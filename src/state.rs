@@ -54,6 +54,14 @@ impl DamageState {
             .collect()
     }
 
+    /// Whether an intact contact has reached `D = 1` (an event to resolve).
+    pub fn has_failed_intact(&self) -> bool {
+        self.damage
+            .iter()
+            .zip(&self.broken)
+            .any(|(d, b)| *d >= 1.0 && !b)
+    }
+
     /// Intact contacts at `D = 1` (fully damaged, not broken).
     pub fn failed_count(&self) -> usize {
         self.damage

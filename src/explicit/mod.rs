@@ -11,13 +11,13 @@
 pub mod integrator;
 pub mod stable;
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
 use crate::boundary::{top_reaction, Control};
-use crate::cycle::{resolve_events, HistoryRow, Observer, RunError, RunResult, StopReason};
+use crate::cycle::{resolve_events, HistoryRow, Limits, Observer, RunError, RunResult, StopReason};
 use crate::growth::Growth;
 use crate::model::{Model, Peak};
 use crate::pairs::{ContactStrains, PairField};
@@ -43,17 +43,6 @@ pub struct ExplicitSettings {
     pub damage_interval: u64,
     /// Worker threads (None: one per core).
     pub threads: Option<usize>,
-}
-
-/// Per-run limits of the explicit loop.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExplicitStops {
-    /// Cycles to run at most.
-    pub max_cycles: u64,
-    /// Stop once the stiffness ratio is at or below this.
-    pub stiffness_stop: Option<f64>,
-    /// Stop once the crack length reaches this, m.
-    pub crack_stop: Option<f64>,
 }
 
 /// The critical step `2/ω_max` of the undamaged lattice, s.
@@ -151,7 +140,7 @@ pub fn run(
     model: &Model,
     solver: &mut QuasiStatic,
     settings: &ExplicitSettings,
-    stops: &ExplicitStops,
+    stops: &Limits,
     observers: &mut [&mut dyn Observer],
     interrupt: &AtomicBool,
 ) -> Result<RunResult, RunError> {
@@ -169,7 +158,7 @@ fn run_in_pool(
     model: &Model,
     solver: &mut QuasiStatic,
     settings: &ExplicitSettings,
-    stops: &ExplicitStops,
+    stops: &Limits,
     observers: &mut [&mut dyn Observer],
     interrupt: &AtomicBool,
 ) -> Result<RunResult, RunError> {
@@ -216,44 +205,23 @@ fn run_in_pool(
     let mut peak = reference;
     let mut cycle = 0u64;
     let stop = loop {
-        let (damage_mean, damage_max) = state.damage_stats();
-        let row = HistoryRow {
+        let row = HistoryRow::of(
+            model,
+            &state,
+            &peak,
+            solver.dofs(),
+            undamaged,
             cycle,
-            stiffness_ratio: solver.dofs().stiffness_ratio(peak.response, undamaged),
-            damage_mean,
-            damage_max,
-            crack_length: model.crack_length(&state),
-            broken: state.broken_count(),
-            failed: state.failed_count(),
             resets,
-            solves: solver.solves,
-            jump: u64::from(cycle > 0),
-            response: peak.response,
-        };
+            solver.solves,
+            u64::from(cycle > 0),
+        );
         for o in observers.iter_mut() {
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
-        if unstable {
-            break StopReason::UnstableFracture;
-        }
-        if stops
-            .stiffness_stop
-            .is_some_and(|s| row.stiffness_ratio <= s)
-        {
-            break StopReason::StiffnessRatio;
-        }
-        if stops.crack_stop.is_some_and(|a| row.crack_length >= a) {
-            break StopReason::CrackLength;
-        }
-        if row.stiffness_ratio < crate::cycle::SEPARATION_RATIO {
-            break StopReason::Separated;
-        }
-        if cycle >= stops.max_cycles {
-            break StopReason::MaxCycles;
-        }
-        if interrupt.load(Ordering::Relaxed) {
-            break StopReason::Interrupted;
+        if let Some(stop) = stops.reached(&row, unstable, interrupt) {
+            break stop;
         }
         // Step to the next peak; the field of a step is that of its start.
         cycle += 1;
@@ -293,12 +261,7 @@ fn run_in_pool(
         damage_at_peak.clone_from(&state.damage);
         let Some(g) = growth.as_mut() else { continue };
         g.accumulate(&state, &peak.field, &peak.pairs);
-        if !state
-            .damage
-            .iter()
-            .zip(&state.broken)
-            .any(|(d, b)| *d >= 1.0 && !b)
-        {
+        if !state.has_failed_intact() {
             continue;
         }
         let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
