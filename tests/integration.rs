@@ -156,28 +156,8 @@ fn interrupt_keeps_what_was_written() {
         "",
     );
     let out = dir.join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(&path)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .spawn()
-        .unwrap();
+    interrupt_once(&path, &out, "history.csv", 6);
     let history = out.join("history.csv");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while std::fs::read_to_string(&history).map_or(0, |h| h.lines().count()) < 6 {
-        assert!(std::time::Instant::now() < deadline, "no progress");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let kill = Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["stop_reason"], "interrupted");
@@ -514,27 +494,8 @@ fn an_interrupted_run_resumes_to_the_same_files() {
         String::from_utf8_lossy(&run.stderr)
     );
     let part = dir.join("part");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(&path)
-        .arg("--out")
-        .arg(&part)
-        .arg("--quiet")
-        .spawn()
-        .unwrap();
     // Interrupt once the crack has started to grow (events written).
-    let events = part.join("events.csv");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-    while std::fs::read_to_string(&events).map_or(0, |h| h.lines().count()) < 4 {
-        assert!(std::time::Instant::now() < deadline, "no ruptures");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert_eq!(child.wait().unwrap().code(), Some(130));
+    interrupt_once(&path, &part, "events.csv", 4);
     let cut = std::fs::read_to_string(part.join("history.csv")).unwrap();
     let full_history = std::fs::read_to_string(full.join("history.csv")).unwrap();
     assert!(
@@ -573,6 +534,35 @@ fn an_interrupted_run_resumes_to_the_same_files() {
     let refused = run_cli_args(&other, &part, &["--resume"]);
     assert_eq!(refused.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&refused.stderr).contains("belongs to a different case"));
+}
+
+/// Runs `case` into `out`, sends SIGINT once `out/file` has `lines` lines,
+/// and checks the exit code 130.
+fn interrupt_once(case: &std::path::Path, out: &std::path::Path, file: &str, lines: usize) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .spawn()
+        .unwrap();
+    let watched = out.join(file);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::fs::read_to_string(&watched).map_or(0, |h| h.lines().count()) < lines {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no progress in {file}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
 }
 
 fn run_cli_args(
