@@ -1,0 +1,42 @@
+//! One solve of the centre-cracked plate (80 x 120 mm, a0 = 5 mm) at the
+//! diameter given in mm: lattice counts, symbolic and numeric factorisation
+//! times, nnz(L). Run under `/usr/bin/time -v` for the peak memory.
+//!
+//! `cargo run --release --example scale_probe -- 0.5`
+use std::time::Instant;
+
+fn main() {
+    let d: f64 = std::env::args()
+        .nth(1)
+        .and_then(|v| v.parse().ok())
+        .expect("usage: scale_probe DIAMETER_MM");
+    let case = demfat::validate::centre_cracked_plate(0.005, d * 1e-3);
+    let t = Instant::now();
+    let model = demfat::model::Model::from_case(&case).expect("lattice");
+    let t_model = t.elapsed();
+    let t = Instant::now();
+    let mut solver =
+        demfat::solver::quasi_static::QuasiStatic::new(&model.lattice, model.dofs(&case))
+            .expect("analysis");
+    let t_symbolic = t.elapsed();
+    let state = model.initial_state();
+    let t = Instant::now();
+    let peak = model.evaluate(&mut solver, &state).expect("solve");
+    let t_eval = t.elapsed();
+    let tm = solver.timings;
+    println!(
+        "d = {d} mm: particles {}, contacts {}, DOF {}, nnz(K) {}, nnz(L) {}, lattice+model {:.2} s, symbolic {:.2} s, assembly {:.3} s, numeric {:.3} s, solve {:.3} s, whole evaluation {:.3} s, platen u {:.4e}",
+        model.lattice.particles.len(),
+        model.lattice.contacts.len(),
+        solver.size(),
+        solver.nnz(),
+        solver.factor_nnz(),
+        t_model.as_secs_f64(),
+        t_symbolic.as_secs_f64(),
+        tm.assembly.as_secs_f64(),
+        tm.factorisation.as_secs_f64(),
+        tm.solve.as_secs_f64(),
+        t_eval.as_secs_f64(),
+        peak.response
+    );
+}
