@@ -1,0 +1,87 @@
+//! Times the explicit passes separately on the article's plate (d = 2 mm)
+//! for 200 steps on one thread: motion (contact forces + integration), pair
+//! stresses, contact averages and Y increments.
+//!
+//! `cargo run --release --example explicit_profile`
+use std::time::{Duration, Instant};
+
+use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::pairs::{ContactStrains, PairField};
+
+fn main() {
+    let case = demfat::validate::strain_plate();
+    let model = demfat::model::Model::from_case(&case).unwrap();
+    let mut qs =
+        demfat::solver::quasi_static::QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    let state = model.initial_state();
+    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let dt = 0.8 * demfat::explicit::critical_step(&model, 2400.0);
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega: std::f64::consts::TAU * 25.0,
+    };
+    let damping = Damping {
+        normal: 0.0295,
+        tangential: 0.0295,
+    };
+    let mut d = Dynamics::new(
+        &model.lattice,
+        qs.dofs(),
+        &peak.u,
+        2400.0,
+        model.thickness,
+        load,
+        damping,
+        dt,
+    );
+    let factors = state.stiffness_factors();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (mut t_motion, mut t_pairs, mut t_avg, mut t_y) = (Duration::ZERO, Duration::ZERO, Duration::ZERO, Duration::ZERO);
+        let mut pairs = PairField::default();
+        let mut strains = ContactStrains::default();
+        let mut y = vec![0.0; factors.len()];
+        let mut prev = vec![0.0; factors.len()];
+        let mut dmg = vec![0.0; factors.len()];
+        for _ in 0..200 {
+            let t = Instant::now();
+            d.step(&model.lattice, &model.law, &factors);
+            t_motion += t.elapsed();
+            let t = Instant::now();
+            pairs.evaluate_into(&model.lattice, &model.pair_geometry, model.elastic, model.thickness, &state.damage, &state.broken, &d.field);
+            t_pairs += t.elapsed();
+            let t = Instant::now();
+            strains.average_into(&model.lattice, &pairs);
+            t_avg += t.elapsed();
+            let t = Instant::now();
+            for c in 0..y.len() {
+                let e = model.l2r.strain_power(strains.plus[c]);
+                if e > prev[c] {
+                    y[c] += model.l2r.rise_of_powers(prev[c], e);
+                    dmg[c] = model.l2r.damage(y[c]);
+                }
+                prev[c] = e;
+            }
+            t_y += t.elapsed();
+        }
+        // The equivalent strains alone, from the stored pair stresses (no gathers).
+        let t = Instant::now();
+        let mut sum = 0.0;
+        for _ in 0..200 {
+            for p in 0..pairs.stress.len() {
+                let [a, b] = demfat::pairs::equivalent_strains(&pairs.stress[p], pairs.damage[p], model.elastic.young);
+                sum += a + b;
+            }
+        }
+        let t_eq = t.elapsed();
+        std::hint::black_box(sum);
+        let per = |x: Duration| x.as_secs_f64() / 200.0 * 1e6;
+        println!("of the pairs, the equivalent strains alone: {:.0} µs", per(t_eq));
+        println!("per step, 1 thread: motion {:.0} µs, pairs {:.0} µs, contact averages {:.0} µs, Y and D {:.0} µs", per(t_motion), per(t_pairs), per(t_avg), per(t_y));
+        std::hint::black_box(&dmg);
+    });
+}
