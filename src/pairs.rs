@@ -27,6 +27,9 @@ pub struct PairGeometry {
     /// +1 when the apex is the contact's `i` (the force on the apex is
     /// `N n + T t`), -1 when it is `j`.
     apex_sign: Vec<[f64; 2]>,
+    /// The two contacts' unit normals `(n1x, n1y, n2x, n2y)`, stored with
+    /// the pair so that the per-step kernel reads them in order.
+    normals: Vec<[f64; 4]>,
 }
 
 impl PairGeometry {
@@ -40,9 +43,11 @@ impl PairGeometry {
             inv: Vec::with_capacity(pairs.len()),
             cut_normal: Vec::with_capacity(pairs.len()),
             apex_sign: Vec::with_capacity(pairs.len()),
+            normals: Vec::with_capacity(pairs.len()),
         };
         for (k, [c1, c2]) in pairs.apex.iter().zip(&pairs.contacts) {
             let (n1, n2) = (cs.normal(*c1), cs.normal(*c2));
+            out.normals.push([n1[0], n1[1], n2[0], n2[1]]);
             let det = n1[0] * n2[1] - n2[0] * n1[1];
             out.inv.push([
                 [n2[1] / (det * d), -n2[0] / (det * d)],
@@ -117,7 +122,6 @@ impl PairField {
         self.exists.resize(np, false);
         self.equivalent.resize(np, [0.0; 2]);
         let d = lattice.diameter;
-        let cs = &lattice.contacts;
         let bulk = elastic.young / (1.0 - elastic.poisson);
         let area = d * thickness;
         const CHUNK: usize = 2048;
@@ -135,9 +139,11 @@ impl PairField {
                         let pair = &lattice.pairs.contacts[p];
                         let mut du = [[0.0; 2]; 2];
                         let mut force = [0.0; 2];
+                        let normals = geometry.normals[p];
                         for (b, c) in pair.iter().enumerate() {
                             let c = c.idx();
-                            let (n, t) = ([cs.nx[c], cs.ny[c]], [-cs.ny[c], cs.nx[c]]);
+                            let (nx, ny) = (normals[2 * b], normals[2 * b + 1]);
+                            let (n, t) = ([nx, ny], [-ny, nx]);
                             du[b] = [
                                 field.dn[c] * n[0] + field.dt[c] * t[0],
                                 field.dn[c] * n[1] + field.dt[c] * t[1],
