@@ -57,7 +57,19 @@ impl L2r {
         let p = self.beta + 1.0;
         let e = e.max(0.0);
         if p == p.round() && (1.0..=16.0).contains(&p) {
-            e.powi(p as i32)
+            // Square and multiply, the algorithm (and the bits) of powi,
+            // without its library call.
+            let (mut x, mut n, mut r) = (e, p as u32, 1.0);
+            loop {
+                if n & 1 == 1 {
+                    r *= x;
+                }
+                n >>= 1;
+                if n == 0 {
+                    break r;
+                }
+                x *= x;
+            }
         } else {
             e.powf(p)
         }
