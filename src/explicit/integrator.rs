@@ -97,6 +97,7 @@ pub struct Dynamics {
     platen: Option<Platen>,
     load: LoadHistory,
     damping: Damping,
+    incidence: Incidence,
 }
 
 /// Mass `ρ π r² t` of one disc, kg, and its moment of inertia `m r²/2`, kg·m².
@@ -166,6 +167,7 @@ impl Dynamics {
             platen,
             load,
             damping,
+            incidence: Incidence::new(lattice),
         }
     }
 
@@ -195,6 +197,7 @@ impl Dynamics {
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let field = &self.field;
         let (inverse_mass, motion) = (&self.inverse_mass, &self.motion);
+        let incidence = &self.incidence;
         self.u
             .par_chunks_mut(3 * CHUNK)
             .zip(self.v.par_chunks_mut(3 * CHUNK))
@@ -202,7 +205,7 @@ impl Dynamics {
             .for_each(|(k, (u, v))| {
                 for l in 0..u.len() / 3 {
                     let p = k * CHUNK + l;
-                    let f = particle_force(lattice, field, p);
+                    let f = incidence.force(field, p);
                     for a in 0..3 {
                         let (g, local) = (3 * p + a, 3 * l + a);
                         match motion[g] {
@@ -223,7 +226,7 @@ impl Dynamics {
             let internal: f64 = platen
                 .particles
                 .iter()
-                .map(|p| particle_force(lattice, field, p.idx())[1])
+                .map(|p| incidence.force(field, p.idx())[1])
                 .sum();
             let force = platen.peak_force * l0 + internal;
             platen.v += dt * force / platen.mass;
@@ -252,24 +255,56 @@ impl Dynamics {
     }
 }
 
-/// Force and moment the contacts exert on particle `p` (N, N·m): minus the
-/// gradient of their potential, `-(N Bn + T Bt)`, over its three DOF.
-#[inline]
-pub fn particle_force(lattice: &Lattice, field: &ContactField, p: usize) -> [f64; 3] {
-    let cs = &lattice.contacts;
-    let r = lattice.radius();
-    let mut f = [0.0; 3];
-    for c in lattice.contacts_of(ParticleId::from_usize(p)) {
-        let c = c.idx();
-        let (n, t) = (field.normal[c], field.shear[c]);
-        let (nx, ny) = (cs.nx[c], cs.ny[c]);
-        // N n + T t with t = (-n_y, n_x).
-        let fx = n * nx - t * ny;
-        let fy = n * ny + t * nx;
-        let s = if cs.i[c].idx() == p { 1.0 } else { -1.0 };
-        f[0] += s * fx;
-        f[1] += s * fy;
-        f[2] += t * r;
+/// The contacts of every particle with what the force gathering needs of
+/// each, stored in the particle's order (the lattice's particle-to-contact
+/// lists): contact index, normal, and +1 when the particle is the
+/// contact's `i`, -1 when `j`.
+#[derive(Clone, Debug)]
+pub struct Incidence {
+    ptr: Vec<u32>,
+    contact: Vec<u32>,
+    normal_sign: Vec<[f64; 3]>,
+    radius: f64,
+}
+
+impl Incidence {
+    /// Of `lattice`.
+    pub fn new(lattice: &Lattice) -> Self {
+        let cs = &lattice.contacts;
+        let mut out = Self {
+            ptr: vec![0],
+            contact: Vec::new(),
+            normal_sign: Vec::new(),
+            radius: lattice.radius(),
+        };
+        for p in 0..lattice.particles.len() {
+            for c in lattice.contacts_of(ParticleId::from_usize(p)) {
+                let k = c.idx();
+                let sign = if cs.i[k].idx() == p { 1.0 } else { -1.0 };
+                out.contact.push(k as u32);
+                out.normal_sign.push([cs.nx[k], cs.ny[k], sign]);
+            }
+            out.ptr.push(out.contact.len() as u32);
+        }
+        out
     }
-    f
+
+    /// Force and moment the contacts exert on particle `p` (N, N·m): minus
+    /// the gradient of their potential, `-(N Bn + T Bt)`, over its three DOF.
+    #[inline]
+    pub fn force(&self, field: &ContactField, p: usize) -> [f64; 3] {
+        let mut f = [0.0; 3];
+        for e in self.ptr[p] as usize..self.ptr[p + 1] as usize {
+            let c = self.contact[e] as usize;
+            let [nx, ny, s] = self.normal_sign[e];
+            let (n, t) = (field.normal[c], field.shear[c]);
+            // N n + T t with t = (-n_y, n_x).
+            let fx = n * nx - t * ny;
+            let fy = n * ny + t * nx;
+            f[0] += s * fx;
+            f[1] += s * fy;
+            f[2] += t * self.radius;
+        }
+        f
+    }
 }

@@ -4,7 +4,7 @@
 //! lower ω_max only slightly). K is applied matrix-free by the same contact
 //! kernel as the time stepping.
 
-use super::integrator::{disc_mass, particle_force};
+use super::integrator::{disc_mass, Incidence};
 use crate::contact::{ContactField, ContactLaw};
 use crate::lattice::Lattice;
 
@@ -17,13 +17,14 @@ pub fn max_frequency(lattice: &Lattice, law: &ContactLaw, density: f64, thicknes
         .collect();
     let factors = vec![1.0; lattice.contacts.len()];
     let mut field = ContactField::default();
+    let incidence = Incidence::new(lattice);
     // y = M^-1/2 K M^-1/2 x, with K u = -f(u).
     let mut apply = |x: &[f64]| -> Vec<f64> {
         let u: Vec<f64> = x.iter().zip(&scale).map(|(x, s)| x * s).collect();
         field.evaluate_into(lattice, law, &factors, &u, None);
         let mut y = vec![0.0; n];
         for p in 0..lattice.particles.len() {
-            let f = particle_force(lattice, &field, p);
+            let f = incidence.force(&field, p);
             for a in 0..3 {
                 y[3 * p + a] = -f[a] * scale[3 * p + a];
             }
