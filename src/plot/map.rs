@@ -91,6 +91,8 @@ pub fn write_damage_map(
     chart
         .configure_mesh()
         .disable_mesh()
+        .x_label_formatter(&|v| super::chart::tick(*v, false))
+        .y_label_formatter(&|v| super::chart::tick(*v, false))
         .x_desc("x (mm)")
         .y_desc("y (mm)")
         .label_style(("sans-serif", 16))
@@ -121,16 +123,6 @@ pub fn write_damage_map(
                 RED.stroke_width(3),
             )
         }))
-        .map_err(io_error)?
-        .label("broken contact")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
         .map_err(io_error)?;
     // Colour bar.
     let mut bar = ChartBuilder::on(&right)
@@ -154,6 +146,20 @@ pub fn write_damage_map(
         Rectangle::new([(0.0, a), (1.0, b)], viridis(0.5 * (a + b)).filled())
     }))
     .map_err(io_error)?;
+    // The key of the crack faces, under the colour bar (not over the plate).
+    let y = size.1 as i32 - 70;
+    right
+        .draw(&PathElement::new(
+            vec![(8, y), (32, y)],
+            RED.stroke_width(3),
+        ))
+        .map_err(io_error)?;
+    right
+        .draw(&Text::new("broken", (38, y - 16), ("sans-serif", 16)))
+        .map_err(io_error)?;
+    right
+        .draw(&Text::new("contact", (38, y + 2), ("sans-serif", 16)))
+        .map_err(io_error)?;
     root.present().map_err(io_error)
 }
 
