@@ -37,12 +37,37 @@ pub fn history_columns(control: Control) -> Vec<(&'static str, &'static str)> {
     cols
 }
 
+/// When a per-row output is due: at the first row, then at most every
+/// `every` cycles (the last row is written by the output's `finish`). Shared
+/// by `history.csv` and the VTK series, so both write the same cycles.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Cadence {
+    every: u64,
+    /// The cycle last written.
+    pub last_written: Option<u64>,
+}
+
+impl Cadence {
+    /// At most every `every` cycles.
+    pub fn new(every: u64) -> Self {
+        Self {
+            every,
+            last_written: None,
+        }
+    }
+
+    /// Whether the row of `cycle` is due.
+    pub fn due(&self, cycle: u64) -> bool {
+        self.last_written
+            .is_none_or(|last| cycle >= last + self.every)
+    }
+}
+
 /// Writes `history.csv`, a row at most every `every` cycles and always the
 /// undamaged one; [`HistoryCsv::finish`] adds the last row if it was skipped.
 pub struct HistoryCsv {
     writer: csv::Writer<BufWriter<File>>,
-    every: u64,
-    last_written: Option<u64>,
+    cadence: Cadence,
     pending: Option<HistoryRow>,
 }
 
@@ -103,8 +128,7 @@ impl HistoryCsv {
         }
         Ok(Self {
             writer,
-            every,
-            last_written: None,
+            cadence: Cadence::new(every),
             pending: None,
         })
     }
@@ -124,7 +148,7 @@ impl HistoryCsv {
             r.response.to_string(),
         ])?;
         self.writer.flush()?;
-        self.last_written = Some(r.cycle);
+        self.cadence.last_written = Some(r.cycle);
         Ok(())
     }
 
@@ -141,14 +165,14 @@ impl Observer for HistoryCsv {
     fn save(&mut self) -> std::io::Result<serde_json::Value> {
         Ok(serde_json::json!({
             "bytes": written_bytes(&mut self.writer)?,
-            "last_written": self.last_written,
+            "last_written": self.cadence.last_written,
             "pending": self.pending,
         }))
     }
 
     fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
         truncate_to(&mut self.writer, saved_u64(saved, "bytes")?)?;
-        self.last_written = saved["last_written"].as_u64();
+        self.cadence.last_written = saved["last_written"].as_u64();
         self.pending =
             serde_json::from_value(saved["pending"].clone()).map_err(std::io::Error::other)?;
         Ok(())
@@ -161,10 +185,7 @@ impl Observer for HistoryCsv {
         _: &DamageState,
         _: &Peak,
     ) -> std::io::Result<()> {
-        let due = self
-            .last_written
-            .is_none_or(|last| row.cycle >= last + self.every);
-        if due {
+        if self.cadence.due(row.cycle) {
             self.pending = None;
             self.write(row)
         } else {

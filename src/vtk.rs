@@ -23,6 +23,7 @@ use crate::cycle::{HistoryRow, Observer};
 use crate::growth::Growth;
 use crate::ids::ContactId;
 use crate::model::{Model, Peak};
+use crate::output::Cadence;
 use crate::plot::map::particle_damage;
 use crate::state::DamageState;
 
@@ -38,8 +39,7 @@ struct Frame {
 /// Writes the `.vtp` files and the `.pvd` series.
 pub struct VtkSeries {
     dir: PathBuf,
-    every: u64,
-    last_written: Option<u64>,
+    cadence: Cadence,
     pending: Option<Frame>,
     written: Vec<(u64, String)>,
 }
@@ -50,8 +50,7 @@ impl VtkSeries {
         std::fs::create_dir_all(dir.join("vtk"))?;
         Ok(Self {
             dir: dir.to_path_buf(),
-            every,
-            last_written: None,
+            cadence: Cadence::new(every),
             pending: None,
             written: Vec::new(),
         })
@@ -82,7 +81,7 @@ impl VtkSeries {
         polydata(model, frame)
             .export(self.dir.join(&name))
             .map_err(|e| std::io::Error::other(format!("writing {name}: {e}")))?;
-        self.last_written = Some(frame.cycle);
+        self.cadence.last_written = Some(frame.cycle);
         self.written.push((frame.cycle, name));
         Ok(())
     }
@@ -155,13 +154,13 @@ fn tips(model: &Model, state: &DamageState, peak: &Peak) -> Vec<bool> {
 impl Observer for VtkSeries {
     fn save(&mut self) -> std::io::Result<serde_json::Value> {
         Ok(serde_json::json!({
-            "last_written": self.last_written,
+            "last_written": self.cadence.last_written,
             "written": self.written,
         }))
     }
 
     fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
-        self.last_written = saved["last_written"].as_u64();
+        self.cadence.last_written = saved["last_written"].as_u64();
         self.written =
             serde_json::from_value(saved["written"].clone()).map_err(std::io::Error::other)?;
         self.pending = None;
@@ -192,10 +191,7 @@ impl Observer for VtkSeries {
             strain: peak.strains.plus.clone(),
             tip: tips(model, state, peak),
         };
-        let due = self
-            .last_written
-            .is_none_or(|last| row.cycle >= last + self.every);
-        if due {
+        if self.cadence.due(row.cycle) {
             self.pending = None;
             self.write(model, &frame)
         } else {

@@ -15,6 +15,15 @@ fn run_cli(case: &str, out: &std::path::Path) -> std::process::Output {
         .unwrap()
 }
 
+/// The run succeeded; otherwise fail with its stderr.
+fn assert_ok(run: &std::process::Output) {
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// A fresh temporary folder for one test.
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("demfat-{tag}-{}", std::process::id()));
@@ -50,11 +59,7 @@ fn case_variant(
 fn bundled_case_writes_history_and_summary() {
     let out = std::env::temp_dir().join(format!("demfat-it-{}", std::process::id()));
     let run = run_cli("cases/uncracked_plate.toml", &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = history.lines();
     let header = lines.next().unwrap();
@@ -229,11 +234,7 @@ fn kcal_writes_its_table() {
         .arg(dir.join("out"))
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let table = std::fs::read_to_string(dir.join("out/kcal.csv")).unwrap();
     let mut lines = table.lines();
     assert_eq!(lines.next().unwrap(), "a,k_lattice,k_tada,k_ratio,g");
@@ -273,11 +274,7 @@ fn a_crack_through_the_plate_ends_cleanly() {
         "",
     );
     let run = run_cli(path.to_str().unwrap(), &dir.join("out"));
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     assert!(run.stderr.is_empty());
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
@@ -310,11 +307,7 @@ fn snapshots_are_written_at_their_cycles() {
         "\n[output]\nsnapshots = [7, 150, 299]\n",
     );
     let run = run_cli(path.to_str().unwrap(), &dir.join("out"));
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let history = std::fs::read_to_string(dir.join("out/history.csv")).unwrap();
     for n in [7, 150, 299] {
         let snap = std::fs::read_to_string(dir.join(format!("out/damage_{n:06}.csv"))).unwrap();
@@ -344,11 +337,7 @@ fn plots_damage_maps_and_vtk_are_written() {
     );
     let out = dir.join("out");
     let run = run_cli(path.to_str().unwrap(), &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     for stem in ["stiffness", "damage", "crack_length", "delta_k"] {
         let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
@@ -406,11 +395,7 @@ fn amplitude_sweep_gives_the_l2r_s_n_slope() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(
@@ -488,11 +473,7 @@ fn an_interrupted_run_resumes_to_the_same_files() {
     );
     let full = dir.join("full");
     let run = run_cli(path.to_str().unwrap(), &full);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ok(&run);
     let part = dir.join("part");
     // Interrupt once the crack has started to grow (events written).
     interrupt_once(&path, &part, "events.csv", 4);
