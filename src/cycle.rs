@@ -21,7 +21,7 @@ use crate::fragments::connectivity;
 use crate::growth::{Growth, Rupture};
 use crate::jump::{self, JumpParams};
 use crate::model::{Model, Peak};
-use crate::solver::quasi_static::{QuasiStatic, SolveError};
+use crate::solver::quasi_static::{Preconditioner, QuasiStatic, SolveError};
 use crate::state::DamageState;
 
 /// Stiffness ratio below which the plate counts as cut through: only
@@ -224,6 +224,15 @@ pub struct DriverCheckpoint {
     pub grounded_at: Option<u64>,
     /// Solves so far.
     pub solves: u64,
+    /// Numeric factorisations and conjugate-gradient iterations so far.
+    #[serde(default)]
+    pub factorisations: u64,
+    #[serde(default)]
+    pub iterations: u64,
+    /// With factorisation reuse: the factorisation before the current
+    /// state's solve, so that the resumed run repeats that solve.
+    #[serde(default)]
+    pub preconditioner: Option<Preconditioner>,
     /// History rows before this one.
     pub history: Vec<HistoryRow>,
     /// Ruptures so far.
@@ -349,8 +358,11 @@ pub fn run_from(
             solver.ground_springs(cp.ground);
         }
         state = cp.state;
+        solver.resume_preconditioner(&model.lattice, &model.law, cp.preconditioner.as_ref())?;
         peak = model.evaluate(solver, &state)?;
         solver.solves = cp.solves;
+        solver.factorisations = cp.factorisations;
+        solver.iterations = cp.iterations;
         growth = match (model.paris, cp.growth) {
             (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
             _ => None,
@@ -419,6 +431,9 @@ pub fn run_from(
                     ground: solver.ground_stiffness(),
                     grounded_at,
                     solves: solver.solves,
+                    factorisations: solver.factorisations,
+                    iterations: solver.iterations,
+                    preconditioner: solver.preconditioner_before_last_solve().cloned(),
                     history: history[..history_before].to_vec(),
                     ruptures: ruptures.clone(),
                     observers: saved,

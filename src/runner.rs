@@ -10,7 +10,7 @@ use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
 use crate::explicit::{self, integrator::Damping, ExplicitSettings};
 use crate::model::Model;
 use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
-use crate::solver::quasi_static::QuasiStatic;
+use crate::solver::quasi_static::{QuasiStatic, Reuse};
 use crate::vtk::VtkSeries;
 
 /// Why a case could not be run.
@@ -172,6 +172,9 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     };
     let resuming = resume.is_some();
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
+    if case.solver.factorisation.reuses(solver.size()) {
+        solver.set_reuse(Some(Reuse::default()));
+    }
     let mut history = match opts.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)?;
@@ -337,6 +340,9 @@ fn write_summary(
         "time_in_assembly_s": t.assembly.as_secs_f64(),
         "time_in_factorisation_s": t.factorisation.as_secs_f64(),
         "time_in_solve_s": t.solve.as_secs_f64(),
+        "factorisations": solver.factorisations,
+        "cg_iterations": solver.iterations,
+        "time_in_cg_iterations_s": t.iterations.as_secs_f64(),
         "history_columns": columns,
     });
     let tmp = path.with_extension("json.tmp");

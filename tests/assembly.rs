@@ -184,3 +184,37 @@ fn platen_carries_the_total_force() {
         max_relative = 1e-12
     );
 }
+
+#[test]
+fn reused_factorisation_gives_the_direct_solution() {
+    // Factorise at one damage field, then solve three others by conjugate
+    // gradients preconditioned with that factor: a little damage everywhere,
+    // one contact broken, one contact back to full stiffness. Each matches a
+    // fresh direct solve to the reuse tolerance (1e-10 relative residual),
+    // without a new factorisation.
+    use demfat::solver::quasi_static::Reuse;
+    for control in [Control::Strain, Control::Stress] {
+        let (l, law, mut direct, factors) = setup(control);
+        let (_, _, mut reusing, _) = setup(control);
+        reusing.set_reuse(Some(Reuse::default()));
+        reusing.solve(&l, &law, &factors).unwrap();
+        let mut everywhere = factors.clone();
+        everywhere.iter_mut().for_each(|f| *f *= 0.99);
+        let mut broken = everywhere.clone();
+        broken[l.contacts.len() / 2] = 0.0;
+        let mut restored = broken.clone();
+        restored[l.contacts.len() / 3] = 1.0;
+        for f in [&everywhere, &broken, &restored] {
+            let a = direct.solve(&l, &law, f).unwrap();
+            let b = reusing.solve(&l, &law, f).unwrap();
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-8 * scale, "{control:?}: {x} vs {y}");
+            }
+        }
+        assert_eq!(reusing.solves, 4);
+        assert_eq!(reusing.factorisations, 1, "{control:?}");
+        assert!(reusing.iterations > 0);
+        assert_eq!(direct.factorisations, 3);
+    }
+}

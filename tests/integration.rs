@@ -471,12 +471,120 @@ fn an_interrupted_run_resumes_to_the_same_files() {
         &[],
         "\n[output]\ncheckpoint_every = 15\nevery = 3\n",
     );
+    resumes_to_the_same_files(&dir, &path);
+    // A checkpoint of another case is refused with a one-line reason.
+    let other = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[("amplitude = 1.25e6", "amplitude = 1.2e6")],
+        "",
+    );
+    let refused = run_cli_args(&other, &dir.join("part"), &["--resume"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("belongs to a different case"));
+}
+
+#[test]
+fn a_run_reusing_factorisations_resumes_to_the_same_files() {
+    // With factorisation reuse the solves depend on which older factor is
+    // in use: the checkpoint carries it, and the resumed run repeats them.
+    let dir = temp_dir("resume_reuse");
+    let path = case_variant(
+        &dir,
+        "centre_crack_a0_10mm.toml",
+        &[
+            ("jump = true", "jump = true\nfactorisation = \"reuse\""),
+            ("max_cycles = 400", "max_cycles = 80"),
+        ],
+        "\n[output]\ncheckpoint_every = 15\nevery = 3\n",
+    );
+    resumes_to_the_same_files(&dir, &path);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("full").join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let (solves, factorisations) = (
+        summary["solves"].as_u64().unwrap(),
+        summary["factorisations"].as_u64().unwrap(),
+    );
+    assert!(
+        factorisations * 2 < solves,
+        "{factorisations} factorisations for {solves} solves"
+    );
+}
+
+#[test]
+fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
+    // Resume from checkpoints whose current state was solved by conjugate
+    // gradients with an older factor: the rest of the run is the same, bit
+    // for bit (with a fresh factorisation instead, the last bits differ).
+    use demfat::case::{Case, Factorisation};
+    use demfat::cycle::{run_from, Checkpoints, DriverCheckpoint};
+    use demfat::model::Model;
+    use demfat::solver::quasi_static::{QuasiStatic, Reuse};
+    use std::sync::atomic::AtomicBool;
+    let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
+    case.solver.factorisation = Factorisation::Reuse;
+    case.stop.max_cycles = 40;
+    let model = Model::from_case(&case).unwrap();
+    let settings = demfat::runner::settings(&case);
+    let solver = || {
+        let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+        s.set_reuse(Some(Reuse::default()));
+        s
+    };
+    let stop = AtomicBool::new(false);
+    let mut saved: Vec<DriverCheckpoint> = Vec::new();
+    let mut sink = |cp: &DriverCheckpoint| {
+        saved.push(cp.clone());
+        Ok(())
+    };
+    let checkpoints = Checkpoints {
+        every: 1,
+        sink: &mut sink,
+    };
+    let full = run_from(
+        &model,
+        &mut solver(),
+        &settings,
+        &mut [],
+        &stop,
+        Some(checkpoints),
+        None,
+    )
+    .unwrap();
+    let iterated: Vec<DriverCheckpoint> = saved
+        .into_iter()
+        .filter(|cp| cp.preconditioner.as_ref().is_some_and(|p| !p.stale))
+        .collect();
+    assert!(iterated.len() >= 3, "{} checkpoints", iterated.len());
+    for k in [0, iterated.len() / 2, iterated.len() - 1] {
+        let cp = iterated[k].clone();
+        let at = cp.cycle;
+        let resumed = run_from(
+            &model,
+            &mut solver(),
+            &settings,
+            &mut [],
+            &stop,
+            None,
+            Some(cp),
+        )
+        .unwrap();
+        assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
+        assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
+    }
+}
+
+/// Runs `path` into `dir/full`, and into `dir/part` interrupted once the
+/// crack has grown and resumed: the same history and events.
+fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
     let full = dir.join("full");
     let run = run_cli(path.to_str().unwrap(), &full);
     assert_ok(&run);
     let part = dir.join("part");
     // Interrupt once the crack has started to grow (events written).
-    interrupt_once(&path, &part, "events.csv", 4);
+    interrupt_once(path, &part, "events.csv", 4);
     let cut = std::fs::read_to_string(part.join("history.csv")).unwrap();
     let full_history = std::fs::read_to_string(full.join("history.csv")).unwrap();
     assert!(
@@ -486,7 +594,7 @@ fn an_interrupted_run_resumes_to_the_same_files() {
     let resumed = Command::new(env!("CARGO_BIN_EXE_demfat"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .arg("run")
-        .arg(&path)
+        .arg(path)
         .arg("--out")
         .arg(&part)
         .args(["--quiet", "--resume"])
@@ -505,16 +613,6 @@ fn an_interrupted_run_resumes_to_the_same_files() {
         std::fs::read_to_string(part.join("events.csv")).unwrap(),
         std::fs::read_to_string(full.join("events.csv")).unwrap()
     );
-    // A checkpoint of another case is refused with a one-line reason.
-    let other = case_variant(
-        &dir,
-        "centre_crack_a0_10mm.toml",
-        &[("amplitude = 1.25e6", "amplitude = 1.2e6")],
-        "",
-    );
-    let refused = run_cli_args(&other, &part, &["--resume"]);
-    assert_eq!(refused.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("belongs to a different case"));
 }
 
 /// Runs `case` into `out`, sends SIGINT once `out/file` has `lines` lines,

@@ -69,6 +69,15 @@ pub enum SolverKind {
     Explicit,
 }
 
+/// `solver.factorisation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Factorisation {
+    Auto,
+    EverySolve,
+    Reuse,
+}
+
 /// `[solver]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -80,6 +89,7 @@ pub struct Solver {
     pub time_step: Option<f64>,
     pub damping: Option<f64>,
     pub damage_interval: Option<i64>,
+    pub factorisation: Option<Factorisation>,
 }
 
 /// `[stop]`.

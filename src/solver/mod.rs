@@ -3,4 +3,8 @@
 //! - [`quasi_static`]: assembled stiffness and sparse Cholesky (faer), one
 //!   solve per load peak; the core of the design.
 
+//! - [`pcg`]: preconditioned conjugate gradients, with an older
+//!   factorisation as the preconditioner (factorisation reuse).
+
+pub mod pcg;
 pub mod quasi_static;

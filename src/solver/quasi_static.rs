@@ -19,6 +19,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::pcg;
 use crate::boundary::{DofMap, Slot};
 use crate::contact::{dof_indices, ContactFrame, ContactLaw};
 use crate::lattice::Lattice;
@@ -49,6 +50,45 @@ pub struct SolveTimings {
     pub factorisation: Duration,
     /// Triangular solves.
     pub solve: Duration,
+    /// Conjugate-gradient iterations with an older factorisation.
+    pub iterations: Duration,
+}
+
+/// Reuse of an older factorisation: each solve first runs preconditioned
+/// conjugate gradients with the last factor, and refactorises only when
+/// that fails or has become slow.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Reuse {
+    /// Relative residual `‖f - K u‖ / ‖f‖` a solve must reach.
+    pub tolerance: f64,
+    /// A solve that needed more iterations than this marks the factor
+    /// stale: the next solve refactorises.
+    pub refactor_after: usize,
+    /// Iterations after which a solve gives up and refactorises at once.
+    pub max_iterations: usize,
+}
+
+impl Default for Reuse {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-10,
+            refactor_after: 10,
+            max_iterations: 40,
+        }
+    }
+}
+
+/// The factorisation in use, for checkpoints: the stiffness factors it was
+/// built from, whether it is due for renewal, and the ground springs it
+/// included (anchors always match: anchoring renews the factor).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Preconditioner {
+    /// Stiffness factor of each contact at the factorisation.
+    pub factors: Vec<f64>,
+    /// The next solve refactorises.
+    pub stale: bool,
+    /// Ground springs at the factorisation, N/m.
+    pub ground: f64,
 }
 
 /// The reduced DOF of each contact's six DOF (`None` where prescribed).
@@ -209,10 +249,20 @@ pub struct QuasiStatic {
     /// spring added there once the run hits a mechanism (0: none).
     diagonal: Vec<(u32, bool)>,
     ground: f64,
+    /// Factorisation reuse (None: every solve refactorises).
+    reuse: Option<Reuse>,
+    /// With reuse: the factorisation in use (None before the first).
+    current: Option<Preconditioner>,
+    /// With reuse: the factorisation as it was before the last solve.
+    before_last: Option<Preconditioner>,
     /// Cumulative timings of all solves.
     pub timings: SolveTimings,
     /// Number of completed solves.
     pub solves: u64,
+    /// Numeric factorisations done.
+    pub factorisations: u64,
+    /// Conjugate-gradient iterations done (factorisation reuse).
+    pub iterations: u64,
 }
 
 impl QuasiStatic {
@@ -267,9 +317,56 @@ impl QuasiStatic {
             anchor_stiffness: 0.0,
             diagonal: Vec::new(),
             ground: 0.0,
+            reuse: None,
+            current: None,
+            before_last: None,
             timings: SolveTimings::default(),
             solves: 0,
+            factorisations: 0,
+            iterations: 0,
         })
+    }
+
+    /// Turns factorisation reuse on (`Some`) or off.
+    pub fn set_reuse(&mut self, reuse: Option<Reuse>) {
+        self.reuse = reuse;
+        self.current = None;
+        self.before_last = None;
+    }
+
+    /// With reuse: the factorisation as it was before the last solve, so
+    /// that a resumed run repeats that solve bit for bit.
+    pub fn preconditioner_before_last_solve(&self) -> Option<&Preconditioner> {
+        self.before_last.as_ref()
+    }
+
+    /// Back to a [`Self::preconditioner_before_last_solve`] of a checkpoint
+    /// (after the anchors and ground springs are restored): its matrix is
+    /// factorised again (not a solve); None forgets the factorisation in
+    /// use, as before a run's first solve.
+    ///
+    /// # Errors
+    /// When that matrix is singular (it was not when it was saved).
+    pub fn resume_preconditioner(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        saved: Option<&Preconditioner>,
+    ) -> Result<(), SolveError> {
+        let Some(saved) = saved else {
+            self.current = None;
+            return Ok(());
+        };
+        if self.reuse.is_none() {
+            return Ok(());
+        }
+        self.assemble(lattice, law, &saved.factors);
+        self.factorize()?;
+        self.current = Some(Preconditioner {
+            stale: saved.stale || saved.ground != self.ground,
+            ..saved.clone()
+        });
+        Ok(())
     }
 
     /// The boundary conditions.
@@ -349,6 +446,7 @@ impl QuasiStatic {
     /// lattice keeps the matrix positive definite (it carries no load, so it
     /// stays at rest).
     pub fn anchor(&mut self, fragment: &[bool], stiffness: f64) {
+        self.mark_stale();
         self.anchors.clear();
         self.anchor_stiffness = stiffness;
         for (k, s) in self.dofs.slot.iter().enumerate() {
@@ -368,6 +466,7 @@ impl QuasiStatic {
     /// per particle; a part that carried load through the mechanism then
     /// moves far and the stiffness ratio collapses.
     pub fn ground_springs(&mut self, stiffness: f64) {
+        self.mark_stale();
         self.ground = stiffness;
         self.diagonal.clear();
         for (k, s) in self.dofs.slot.iter().enumerate() {
@@ -385,6 +484,14 @@ impl QuasiStatic {
         self.ground
     }
 
+    /// The matrix changed in a way the reuse must not bridge: the next
+    /// solve refactorises.
+    fn mark_stale(&mut self) {
+        if let Some(p) = self.current.as_mut() {
+            p.stale = true;
+        }
+    }
+
     fn diagonal_slot(&self, r: usize) -> u32 {
         let range = self.col_ptr[r]..self.col_ptr[r + 1];
         let at = self.row_idx[range.clone()]
@@ -394,18 +501,10 @@ impl QuasiStatic {
     }
 
     /// `K x` for the assembled K (reduced system), using the symmetric
-    /// upper-triangle storage.
+    /// one-triangle storage.
     pub fn multiply(&self, x: &[f64]) -> Vec<f64> {
         let mut y = vec![0.0; self.size()];
-        for col in 0..self.size() {
-            for k in self.col_ptr[col]..self.col_ptr[col + 1] {
-                let (row, v) = (self.row_idx[k], self.values[k]);
-                y[row] += v * x[col];
-                if row != col {
-                    y[col] += v * x[row];
-                }
-            }
-        }
+        symmetric_multiply(&self.col_ptr, &self.row_idx, &self.values, x, &mut y);
         y
     }
 
@@ -431,6 +530,7 @@ impl QuasiStatic {
             Default::default(),
         );
         self.timings.factorisation += start.elapsed();
+        self.factorisations += 1;
         match result {
             Ok(_) => Ok(()),
             Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
@@ -460,17 +560,95 @@ impl QuasiStatic {
     }
 
     /// Assembles, factorises and solves the peak state for the given
-    /// stiffness factors; returns the full displacement vector.
+    /// stiffness factors; returns the full displacement vector. With
+    /// [`Reuse`], conjugate gradients with the last factorisation come
+    /// first and the matrix is refactorised only when they fail or the
+    /// factor is stale.
     pub fn solve(
         &mut self,
         lattice: &Lattice,
         law: &ContactLaw,
         stiffness_factor: &[f64],
     ) -> Result<Vec<f64>, SolveError> {
+        self.before_last.clone_from(&self.current);
         self.assemble(lattice, law, stiffness_factor);
+        if let Some(x) = self.iterate() {
+            self.solves += 1;
+            return Ok(self.dofs.expand(&x));
+        }
         self.factorize()?;
+        if self.reuse.is_some() {
+            self.current = Some(Preconditioner {
+                factors: stiffness_factor.to_vec(),
+                stale: false,
+                ground: self.ground,
+            });
+        }
         let u = self.back_substitute();
         self.solves += 1;
         Ok(u)
+    }
+
+    /// Conjugate gradients on the assembled system preconditioned by the
+    /// current factorisation; None when reuse is off, the factor is stale,
+    /// or the iteration failed (the factor is then stale).
+    fn iterate(&mut self) -> Option<Vec<f64>> {
+        let reuse = self.reuse?;
+        let current = self.current.as_mut().filter(|p| !p.stale)?;
+        let start = Instant::now();
+        let n = self.dofs.free_count();
+        let llt = LltRef::new(&self.symbolic, &self.factor);
+        let mem = &mut self.mem;
+        let (col_ptr, row_idx, values) = (&self.col_ptr, &self.row_idx, &self.values);
+        let result = pcg::solve(
+            &self.rhs,
+            |x, y| symmetric_multiply(col_ptr, row_idx, values, x, y),
+            |r| {
+                llt.solve_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(r, n, 1),
+                    Par::Seq,
+                    MemStack::new(mem),
+                )
+            },
+            reuse.tolerance,
+            reuse.max_iterations,
+        );
+        self.timings.iterations += start.elapsed();
+        match result {
+            Ok(solution) => {
+                self.iterations += solution.iterations as u64;
+                current.stale = solution.iterations > reuse.refactor_after;
+                Some(solution.x)
+            }
+            Err(_) => {
+                self.iterations += reuse.max_iterations as u64;
+                current.stale = true;
+                None
+            }
+        }
+    }
+}
+
+/// `y = A x` for a symmetric matrix stored as one triangle in compressed
+/// columns.
+fn symmetric_multiply(
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    values: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+) {
+    y.iter_mut().for_each(|v| *v = 0.0);
+    for col in 0..x.len() {
+        let mut sum = 0.0;
+        for k in col_ptr[col]..col_ptr[col + 1] {
+            let (row, v) = (row_idx[k], values[k]);
+            y[row] += v * x[col];
+            if row != col {
+                sum += v * x[row];
+            }
+        }
+        y[col] += sum;
     }
 }
