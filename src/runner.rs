@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use serde_json::json;
 
-use crate::case::{Case, SolverKind};
+use crate::case::{Case, Factorisation, SolverKind};
 use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
 use crate::explicit::{self, integrator::Damping, ExplicitSettings};
 use crate::model::Model;
@@ -172,7 +172,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     };
     let resuming = resume.is_some();
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
-    if case.solver.factorisation.reuses(solver.size()) {
+    if case.solver.factorisation == Factorisation::Reuse {
         solver.set_reuse(Some(Reuse::default()));
     }
     let mut history = match opts.out {

@@ -20,21 +20,6 @@ use crate::material::Elastic;
 
 pub use raw::{Factorisation, SolverKind};
 
-/// Unknowns from which `solver.factorisation = "auto"` reuses factorisations
-/// (the article's plate has 132 704 at d = 0.5 mm, 33 231 at d = 1 mm).
-pub const REUSE_FROM_UNKNOWNS: usize = 100_000;
-
-impl Factorisation {
-    /// Whether a system of `unknowns` reuses older factorisations.
-    pub fn reuses(self, unknowns: usize) -> bool {
-        match self {
-            Self::Auto => unknowns >= REUSE_FROM_UNKNOWNS,
-            Self::EverySolve => false,
-            Self::Reuse => true,
-        }
-    }
-}
-
 /// A case-file error: one line naming the key and the rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -381,7 +366,7 @@ impl Case {
                 time_step,
                 damping,
                 damage_interval: damage_interval as u64,
-                factorisation: s.factorisation.unwrap_or(Factorisation::Auto),
+                factorisation: s.factorisation.unwrap_or(Factorisation::EverySolve),
             },
             stop: Stop {
                 max_cycles: st.max_cycles as u64,

@@ -73,7 +73,6 @@ pub enum SolverKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Factorisation {
-    Auto,
     EverySolve,
     Reuse,
 }
