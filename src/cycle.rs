@@ -480,12 +480,7 @@ pub fn run_from(
             Err(e) => return Err(e.into()),
         };
         // dD/dN of the step, for the crack-tip rule.
-        let rate_d: Vec<f64> = next
-            .damage
-            .iter()
-            .zip(&state.damage)
-            .map(|(b, a)| ((b - a) / cycles as f64).max(0.0))
-            .collect();
+        let rate_d = Growth::damage_rates(l2r, &state.damage, &next.y, cycles);
         previous = Some(PreviousStep {
             rates: std::mem::take(&mut peak.rates),
             cycles,

@@ -20,11 +20,18 @@ impl L2r {
     /// `D = ((1-α) Y)^(1/(1-α))`, capped at 1.
     #[inline]
     pub fn damage(&self, y: f64) -> f64 {
+        self.damage_uncapped(y).min(1.0)
+    }
+
+    /// `((1-α) Y)^(1/(1-α))` without the cap: where the law would be after
+    /// `Y`, for the damage rate of a contact that reached D = 1.
+    #[inline]
+    pub fn damage_uncapped(&self, y: f64) -> f64 {
         if y <= 0.0 {
             return 0.0;
         }
         let e = 1.0 - self.alpha;
-        (e * y).powf(1.0 / e).min(1.0)
+        (e * y).powf(1.0 / e)
     }
 
     /// `Y = D^(1-α)/(1-α)`.

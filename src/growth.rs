@@ -20,6 +20,7 @@
 
 use crate::case::Paris;
 use crate::contact::ContactField;
+use crate::damage::L2r;
 use crate::ids::ContactId;
 use crate::model::Model;
 use crate::pairs::{contact_stress, PairField};
@@ -155,6 +156,20 @@ impl Growth {
         self.previous = Some(field.clone());
     }
 
+    /// dD/dN of every contact over a step of `cycles` cycles, from its
+    /// damage `before` and its Y `after` the step: the law's own increment,
+    /// not capped at D = 1. (With the cap, the contact that reaches D = 1
+    /// shows only `1 - D_before`, which can be a hundredth of its real rate;
+    /// a neighbour at lower D then has the larger dD/dN, the tip is not a
+    /// tip and is reset, and the crack waits for it to damage again.)
+    pub fn damage_rates(l2r: &L2r, before: &[f64], after: &[f64], cycles: u64) -> Vec<f64> {
+        before
+            .iter()
+            .zip(after)
+            .map(|(d, y)| ((l2r.damage_uncapped(*y) - d) / cycles as f64).max(0.0))
+            .collect()
+    }
+
     /// Whether contact `c` is a crack tip for the damage rates `rate_d` (dD/dN).
     pub fn is_tip(model: &Model, state: &DamageState, rate_d: &[f64], c: ContactId) -> bool {
         let l = &model.lattice;
@@ -288,6 +303,26 @@ mod tests {
         assert_eq!(g.energy[0], 0.0);
         g.accumulate(&state, &field(9e-6, 0.0, 0.0, 0.0), &pairs);
         assert_relative_eq!(g.energy[0], 4.5e-6, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn damage_rates_are_not_cut_at_failure() {
+        // α = -2.25: D = (3.25 Y)^(1/3.25). A contact at D = 0.99 whose Y
+        // after one cycle corresponds to D = 1.1 has dD/dN = 0.11 (capped:
+        // 0.01); one going from D = 0.2 to 0.5 has 0.3 in one cycle and 0.15
+        // over two; a contact reset to D = 0 keeps a rate ≥ 0.
+        let l2r = L2r {
+            alpha: -2.25,
+            beta: 4.0,
+            c: 5e16,
+        };
+        let y = |d: f64| d.powf(3.25) / 3.25;
+        let r = Growth::damage_rates(&l2r, &[0.99, 0.2, 0.3], &[y(1.1), y(0.5), 0.0], 1);
+        assert_relative_eq!(r[0], 0.11, max_relative = 1e-12);
+        assert_relative_eq!(r[1], 0.3, max_relative = 1e-12);
+        assert_eq!(r[2], 0.0);
+        let two = Growth::damage_rates(&l2r, &[0.2], &[y(0.5)], 2);
+        assert_relative_eq!(two[0], 0.15, max_relative = 1e-12);
     }
 
     #[test]

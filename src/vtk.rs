@@ -141,9 +141,13 @@ fn polydata(model: &Model, frame: &Frame) -> Vtk {
 /// Tips of `state` by SPEC §5's rule, with dD/dN over the next cycle from
 /// the damage rates of `peak`.
 fn tips(model: &Model, state: &DamageState, peak: &Peak) -> Vec<bool> {
-    let rate_d: Vec<f64> = (0..state.y.len())
-        .map(|c| model.l2r.damage(state.y[c] + peak.rates[c]) - state.damage[c])
+    let after: Vec<f64> = state
+        .y
+        .iter()
+        .zip(&peak.rates)
+        .map(|(y, r)| y + r)
         .collect();
+    let rate_d = Growth::damage_rates(&model.l2r, &state.damage, &after, 1);
     (0..state.y.len())
         .map(|c| {
             !state.broken[c] && Growth::is_tip(model, state, &rate_d, ContactId::from_usize(c))

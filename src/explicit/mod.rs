@@ -252,12 +252,7 @@ fn run_in_pool(
             response,
             rates: vec![0.0; nc],
         };
-        let rate_d: Vec<f64> = state
-            .damage
-            .iter()
-            .zip(&damage_at_peak)
-            .map(|(b, a)| (b - a).max(0.0))
-            .collect();
+        let rate_d = Growth::damage_rates(&model.l2r, &damage_at_peak, &state.y, 1);
         damage_at_peak.clone_from(&state.damage);
         let Some(g) = growth.as_mut() else { continue };
         g.accumulate(&state, &peak.field, &peak.pairs);
