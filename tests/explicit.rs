@@ -171,3 +171,59 @@ fn explicit_follows_the_quasi_static_stiffness_curve() {
     // The damage really grew (the check is not of an elastic plate).
     assert!(qs.history[6].stiffness_ratio < 0.6);
 }
+
+#[test]
+fn explicit_and_quasi_static_break_the_same_contacts_in_the_same_order() {
+    // Issue 4's cracked cross-check: cases/explicit_cracked_plate.toml (d =
+    // 4 mm, a0 = 5 mm, strain 6e-5, Paris) explicitly and quasi-statically.
+    // The stiffness agrees within 2 % until a contact nears D = 1 (cycle
+    // 64; 0.5 % at cycle 60); the first four ruptures are the same contacts in the same order (both tips
+    // together). The explicit mode breaks a little earlier (cycles 69 and 97
+    // against 76 and 111): within a cycle its damage follows the rising
+    // strain continuously, while the quasi-static mode holds D for the cycle.
+    let explicit = bundled("explicit_cracked_plate.toml");
+    let mut quasi = explicit.clone();
+    quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
+    let ex = demfat::validate::simulate(&explicit);
+    let qs = demfat::validate::simulate(&quasi);
+    let order = |r: &demfat::cycle::RunResult| -> Vec<(u64, usize)> {
+        r.ruptures
+            .iter()
+            .map(|e| (e.cycle, e.contact.idx()))
+            .collect()
+    };
+    let (a, b) = (order(&ex), order(&qs));
+    assert!(
+        a.len() >= 4 && b.len() >= 4,
+        "explicit {a:?}, quasi-static {b:?}"
+    );
+    // Same contacts, same order; ruptures of one cycle in contact order.
+    let contacts = |v: &[(u64, usize)]| -> Vec<usize> {
+        let mut v = v[..4].to_vec();
+        v.sort();
+        v.into_iter().map(|(_, c)| c).collect()
+    };
+    assert_eq!(
+        contacts(&a),
+        contacts(&b),
+        "explicit {a:?}, quasi-static {b:?}"
+    );
+    // Both tips step together in both modes.
+    assert_eq!((a[0].0, a[2].0), (a[1].0, a[3].0), "explicit {a:?}");
+    assert_eq!((b[0].0, b[2].0), (b[1].0, b[3].0), "quasi-static {b:?}");
+    // Stiffness before any contact nears D = 1 (as for the uncracked plate).
+    for (x, y) in ex.history.iter().zip(&qs.history) {
+        if x.damage_max >= 0.8 || y.damage_max >= 0.8 {
+            assert!(x.cycle > 60, "near D = 1 already at cycle {}", x.cycle);
+            break;
+        }
+        let diff = (x.stiffness_ratio / y.stiffness_ratio - 1.0).abs();
+        assert!(
+            diff < 0.02,
+            "cycle {}: {} vs {}",
+            x.cycle,
+            x.stiffness_ratio,
+            y.stiffness_ratio
+        );
+    }
+}
