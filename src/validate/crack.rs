@@ -105,15 +105,15 @@ fn stiffness_at(history: &[HistoryRow], n: u64) -> f64 {
 /// tips, ΔK from the damage path against Tada, a(N) against Paris, and the
 /// stiffness, each next to what the independent implementation measured.
 ///
-/// The path and the tips are gated for the reference (a0 = 10 mm,
-/// d = 2 mm, to 20.5 mm); elsewhere (longer cracks, finer lattices) they
-/// are reported: the two tips grow as two threshold processes whose timing
-/// moves by tens of percent for a 0.2 % change of the load (see
-/// [`load_spread`]), so once round-off decides one threshold differently
-/// on the two sides of the mirror-symmetric plate, they no longer step
-/// together.
+/// The path, the tips and a(N) against Paris to 20 mm are gated for the
+/// issue's reference (a0 = 10 mm to 20.5 mm, at every d); longer cracks
+/// are reported. The Paris gate is ±20 %: the lattice's ΔK from the damage
+/// path runs 1.1-1.5 × Tada's (faster growth), and a rupture waits for the
+/// first whole cycle at which the tip is at D = 1 with N_c past its Paris
+/// time (slower growth, by up to one cycle in ceil(T_P) at each rupture).
 pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
-    let gated = (a0 - 0.010).abs() < 1e-12 && (d - 0.002).abs() < 1e-12 && until <= 0.0205 + 1e-12;
+    let reference = (a0 - 0.010).abs() < 1e-12;
+    let gated = reference && until <= 0.0205 + 1e-12;
     let r = references().crack_growth;
     let mut case = centre_cracked_plate(a0, d);
     case.paris = Some(crate::case::Paris {
@@ -250,15 +250,16 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
             ),
             _ => String::new(),
         };
-        checks.push(Check::info(
-            format!(
-                "{label}: cycles to a = {} mm (theory: Paris with Tada's K)",
-                target * 1e3
-            ),
-            got,
-            paris,
-            format!("{:.2} x Paris{independent}", got / paris),
-        ));
+        let name = format!(
+            "{label}: cycles to a = {} mm (theory: Paris with Tada's K)",
+            target * 1e3
+        );
+        let note = format!("{:.2} x Paris{independent}", got / paris);
+        checks.push(if reference && (target - 0.020).abs() < 1e-12 {
+            Check::relative(name, got, paris, r.paris_tolerance, note)
+        } else {
+            Check::info(name, got, paris, note)
+        });
     }
     if let Some(first) = result.ruptures.first() {
         let note = if (a0 - 0.005).abs() < 1e-12 && (d - 0.002).abs() < 1e-12 {
@@ -318,16 +319,18 @@ fn bounded(gated: bool, name: String, measured: f64, bound: f64, note: &str) -> 
             name,
             measured,
             f64::NAN,
-            format!("{note}; ≤ {bound} gated at a0 = 10 mm, d = 2 mm only"),
+            format!("{note}; ≤ {bound} gated at a0 = 10 mm (to 20.5 mm) only"),
         )
     }
 }
 
 /// How much the cycles to a = 20.5 mm move with the load: the same plate
-/// at `amplitude × f` for each factor. The rupture cadence is a threshold
-/// process (a tip that reaches D = 1 before its Paris time is reset and
-/// damages again), so a(N) of one run is one sample; the median over a
-/// small load band is the robust figure to compare across d.
+/// at `amplitude × f` for each factor. Each rupture waits for a whole
+/// cycle at which the tip is at D = 1 past its Paris time, so a(N) of one
+/// run is one sample of a threshold process; the median over a small load
+/// band is the robust figure to compare across d. (With the tips' dD/dN
+/// capped at D = 1, the band spread over 109-171 cycles at d = 2 mm; with
+/// the law's own rate, 82-90.)
 pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
     let target = 0.0205;
     let mut cycles: Vec<f64> = factors
@@ -356,7 +359,7 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
     cycles.sort_by(f64::total_cmp);
     let median = cycles[cycles.len() / 2];
     let (lo, hi) = (factors[0], factors[factors.len() - 1]);
-    let paris = theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.080, a0, 0.020);
+    let paris = theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.080, a0, target);
     vec![Check::info(
         format!(
             "crack growth a0 = {} mm, d = {}: median cycles to 20.5 mm, load x {lo}-{hi} ({} runs)",
@@ -367,7 +370,7 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
         median,
         paris,
         format!(
-            "{:.2} x Paris to 20 mm; min {}, max {}; by load: {listed}",
+            "{:.2} x Paris; min {}, max {}; by load: {listed}",
             median / paris,
             cycles[0],
             cycles[cycles.len() - 1]

@@ -64,6 +64,8 @@ pub struct CrackGrowthRef {
     pub independent_a0_5mm_cycles_to_20_5mm: f64,
     pub independent_a0_5mm_stiffness_200: f64,
     pub independent_d1_a0_10mm_cycles_to_20_2mm: f64,
+    /// Relative band of the a0 = 10 mm cycles to 20 mm around Paris.
+    pub paris_tolerance: f64,
 }
 
 /// K-calibration references.
