@@ -227,3 +227,51 @@ fn explicit_and_quasi_static_break_the_same_contacts_in_the_same_order() {
         );
     }
 }
+
+#[test]
+fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
+    // At 5 Hz one cycle of the d = 4 mm plate is ~280 000 steps (seconds):
+    // SIGINT once the row of cycle 0 is written, and the run stops inside
+    // cycle 1 (exit 130, stop reason "interrupted") instead of finishing it:
+    // no row for cycle 1.
+    let dir = temp_dir("interrupt");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
+    )
+    .unwrap()
+    .replace("frequency = 500.0", "frequency = 5.0");
+    let case = dir.join("slow.toml");
+    std::fs::write(&case, text).unwrap();
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(&case)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .spawn()
+        .unwrap();
+    let history = out.join("history.csv");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::fs::read_to_string(&history).map_or(0, |h| h.lines().count()) < 2 {
+        assert!(std::time::Instant::now() < deadline, "no row 0");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    assert_eq!(
+        std::fs::read_to_string(&history).unwrap().lines().count(),
+        2
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"stop_reason\": \"interrupted\""),
+        "{summary}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -25,6 +25,9 @@ use crate::solver::quasi_static::{QuasiStatic, SolveError};
 use crate::state::{DamageState, RESIDUAL_STIFFNESS};
 use integrator::{Damping, Dynamics, LoadHistory};
 
+/// Steps between two looks at the interrupt flag inside a cycle.
+const INTERRUPT_CHECK_STEPS: u64 = 1024;
+
 /// Fraction of the critical step used when the case gives none.
 pub const DEFAULT_SAFETY: f64 = 0.8;
 
@@ -204,7 +207,7 @@ fn run_in_pool(
     let mut damage_at_peak = state.damage.clone();
     let mut peak = reference;
     let mut cycle = 0u64;
-    let stop = loop {
+    let stop = 'cycles: loop {
         let row = HistoryRow::of(
             model,
             &state,
@@ -227,6 +230,13 @@ fn run_in_pool(
         cycle += 1;
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
         while dynamics.steps < peak_step {
+            // A cycle is ~1e5 steps: answer Ctrl-C within the cycle (the
+            // rows written so far stay).
+            if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
+                && interrupt.load(std::sync::atomic::Ordering::Relaxed)
+            {
+                break 'cycles StopReason::Interrupted;
+            }
             dynamics.step(&model.lattice, &model.law, &tracker.factors);
             if dynamics.steps.is_multiple_of(settings.damage_interval)
                 || dynamics.steps == peak_step
