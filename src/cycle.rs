@@ -182,6 +182,10 @@ pub trait Observer: Send {
         Ok(())
     }
 
+    /// Called now and then while a long cycle is integrated (explicit mode):
+    /// `fraction` of cycle `cycle` is done.
+    fn within_cycle(&mut self, _cycle: u64, _fraction: f64) {}
+
     /// The observer's state for a checkpoint, taken before a row is
     /// recorded (so that a resumed run records that row again).
     fn save(&mut self) -> std::io::Result<serde_json::Value> {

@@ -200,6 +200,8 @@ impl Observer for HistoryCsv {
 /// not a terminal.
 pub struct Progress {
     bar: indicatif::ProgressBar,
+    /// The message of the last row.
+    last: String,
 }
 
 impl Progress {
@@ -212,7 +214,10 @@ impl Progress {
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        Self { bar }
+        Self {
+            bar,
+            last: String::new(),
+        }
     }
 
     /// Ends the bar, leaving its last line.
@@ -230,13 +235,22 @@ impl Observer for Progress {
         _: &Peak,
     ) -> std::io::Result<()> {
         self.bar.set_position(row.cycle);
-        self.bar.set_message(format!(
+        self.last = format!(
             "stiffness {:.4}  crack {:.1} mm  solves {}",
             row.stiffness_ratio,
             row.crack_length * 1e3,
             row.solves
-        ));
+        );
+        self.bar.set_message(self.last.clone());
         Ok(())
+    }
+
+    fn within_cycle(&mut self, cycle: u64, fraction: f64) {
+        self.bar.set_message(format!(
+            "{}  (cycle {cycle}: {:.0} %)",
+            self.last,
+            100.0 * fraction
+        ));
     }
 }
 

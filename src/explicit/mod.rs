@@ -28,6 +28,9 @@ use integrator::{Damping, Dynamics, LoadHistory};
 /// Steps between two looks at the interrupt flag inside a cycle.
 const INTERRUPT_CHECK_STEPS: u64 = 1024;
 
+/// Steps between two progress reports inside a cycle.
+const PROGRESS_STEPS: u64 = 16_384;
+
 /// Fraction of the critical step used when the case gives none.
 pub const DEFAULT_SAFETY: f64 = 0.8;
 
@@ -229,7 +232,14 @@ fn run_in_pool(
         // Step to the next peak; the field of a step is that of its start.
         cycle += 1;
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
+        let first_step = dynamics.steps;
         while dynamics.steps < peak_step {
+            if dynamics.steps.is_multiple_of(PROGRESS_STEPS) {
+                let done = (dynamics.steps - first_step) as f64 / (peak_step - first_step) as f64;
+                for o in observers.iter_mut() {
+                    o.within_cycle(cycle, done);
+                }
+            }
             // A cycle is ~1e5 steps: answer Ctrl-C within the cycle (the
             // rows written so far stay).
             if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
