@@ -186,7 +186,7 @@ mod tests {
 }
 
 /// Displacements and forces of every contact for one displacement field.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactField {
     /// Normal relative displacement dn, m.
     pub dn: Vec<f64>,

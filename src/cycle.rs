@@ -245,12 +245,13 @@ pub struct DriverCheckpoint {
     pub observers: Vec<serde_json::Value>,
 }
 
-/// Where and how often the driver writes checkpoints.
-pub struct Checkpoints<'a> {
+/// Where and how often a driver writes checkpoints (`T`: the quasi-static
+/// [`DriverCheckpoint`] or the explicit one).
+pub struct Checkpoints<'a, T = DriverCheckpoint> {
     /// At most every this many cycles (and at an interrupt).
     pub every: u64,
     /// Writes one (atomically).
-    pub sink: &'a mut dyn FnMut(&DriverCheckpoint) -> std::io::Result<()>,
+    pub sink: &'a mut (dyn FnMut(&T) -> std::io::Result<()> + Send),
 }
 
 /// What a run produced.

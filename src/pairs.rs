@@ -208,7 +208,7 @@ pub const MIN_STIFFNESS_FACTOR: f64 = 1e-9;
 /// Equivalent strains of every contact: the mean of `ε̄⁺` and `ε̄⁻` over the
 /// existing pairs that contain it (at most 4). Contacts with no existing
 /// pair get 0.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactStrains {
     /// Peak-side equivalent strain ε̄⁺ of each contact.
     pub plus: Vec<f64>,

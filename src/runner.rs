@@ -44,11 +44,37 @@ pub struct RunOptions<'a> {
     pub resume: bool,
 }
 
-/// What `checkpoint.json` holds: the case it belongs to and the driver state.
+/// What `checkpoint.json` holds: the case it belongs to and the state of
+/// its driver.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct CheckpointFile {
     case: serde_json::Value,
-    driver: crate::cycle::DriverCheckpoint,
+    driver: Saved,
+}
+
+/// The driver state of a checkpoint.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Saved {
+    QuasiStatic(Box<crate::cycle::DriverCheckpoint>),
+    Explicit(Box<explicit::ExplicitCheckpoint>),
+}
+
+/// Writes each checkpoint of a run into `dir/checkpoint.json`.
+fn checkpoint_sink<'a, T: 'a>(
+    dir: &'a Path,
+    case: &'a serde_json::Value,
+    wrap: fn(&T) -> Saved,
+) -> impl FnMut(&T) -> std::io::Result<()> + Send + 'a {
+    move |cp| {
+        write_checkpoint(
+            &dir.join("checkpoint.json"),
+            &CheckpointFile {
+                case: case.clone(),
+                driver: wrap(cp),
+            },
+        )
+    }
 }
 
 /// Writes `checkpoint.json` atomically (a partial file never replaces a
@@ -65,7 +91,7 @@ fn write_checkpoint(path: &Path, file: &CheckpointFile) -> std::io::Result<()> {
     std::fs::rename(tmp, path)
 }
 
-fn read_checkpoint(dir: &Path, case: &Case) -> Result<crate::cycle::DriverCheckpoint, Failure> {
+fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
     let path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
         Failure::Input(format!(
@@ -87,6 +113,15 @@ fn read_checkpoint(dir: &Path, case: &Case) -> Result<crate::cycle::DriverCheckp
         )));
     }
     Ok(file.driver)
+}
+
+/// A checkpoint of the other solver kind (the case check makes this all but
+/// impossible: the kind is part of the case).
+fn mode_mismatch() -> Failure {
+    Failure::Input(
+        "--resume: the checkpoint is of the other solver kind; run without --resume to start again"
+            .into(),
+    )
 }
 
 /// The driver settings of a case.
@@ -160,14 +195,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     let model = Model::from_case(case)
         .map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
     let resume = match (opts.resume, opts.out) {
-        (true, Some(dir)) => {
-            if case.solver.kind == SolverKind::Explicit {
-                return Err(Failure::Input(
-                    "--resume: the explicit mode has no checkpoints yet; run it again without --resume".into(),
-                ));
-            }
-            Some(read_checkpoint(dir, case)?)
-        }
+        (true, Some(dir)) => Some(read_checkpoint(dir, case)?),
         _ => None,
     };
     let resuming = resume.is_some();
@@ -230,25 +258,21 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         run_settings.landmarks.sort_unstable();
         run_settings.landmarks.dedup();
     }
+    let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
+    let every = case.output.checkpoint_every;
     let result = match case.solver.kind {
         SolverKind::Quasistatic => {
-            let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
-            let mut sink = |cp: &crate::cycle::DriverCheckpoint| -> std::io::Result<()> {
-                match opts.out {
-                    Some(dir) => write_checkpoint(
-                        &dir.join("checkpoint.json"),
-                        &CheckpointFile {
-                            case: case_value.clone(),
-                            driver: cp.clone(),
-                        },
-                    ),
-                    None => Ok(()),
-                }
+            let resume = match resume {
+                Some(Saved::QuasiStatic(cp)) => Some(*cp),
+                Some(Saved::Explicit(_)) => return Err(mode_mismatch()),
+                None => None,
             };
-            let checkpoints = opts.out.map(|_| cycle::Checkpoints {
-                every: case.output.checkpoint_every,
-                sink: &mut sink,
+            let mut sink = opts.out.map(|dir| {
+                checkpoint_sink(dir, &case_value, |cp: &cycle::DriverCheckpoint| {
+                    Saved::QuasiStatic(Box::new(cp.clone()))
+                })
             });
+            let checkpoints = sink.as_mut().map(|sink| cycle::Checkpoints { every, sink });
             cycle::run_from(
                 &model,
                 &mut solver,
@@ -259,18 +283,33 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
                 resume,
             )?
         }
-        SolverKind::Explicit => explicit::run(
-            &model,
-            &mut solver,
-            &explicit_settings(case, &model)?,
-            &cycle::Limits {
-                max_cycles: case.stop.max_cycles,
-                stiffness_stop: case.stop.stiffness_ratio,
-                crack_stop: case.stop.crack_length,
-            },
-            &mut observers,
-            opts.interrupt,
-        )?,
+        SolverKind::Explicit => {
+            let resume = match resume {
+                Some(Saved::Explicit(cp)) => Some(*cp),
+                Some(Saved::QuasiStatic(_)) => return Err(mode_mismatch()),
+                None => None,
+            };
+            let mut sink = opts.out.map(|dir| {
+                checkpoint_sink(dir, &case_value, |cp: &explicit::ExplicitCheckpoint| {
+                    Saved::Explicit(Box::new(cp.clone()))
+                })
+            });
+            let checkpoints = sink.as_mut().map(|sink| cycle::Checkpoints { every, sink });
+            explicit::run(
+                &model,
+                &mut solver,
+                &explicit_settings(case, &model)?,
+                &cycle::Limits {
+                    max_cycles: case.stop.max_cycles,
+                    stiffness_stop: case.stop.stiffness_ratio,
+                    crack_stop: case.stop.crack_length,
+                },
+                &mut observers,
+                opts.interrupt,
+                checkpoints,
+                resume,
+            )?
+        }
     };
     if let Some(p) = progress.as_ref() {
         p.finish();

@@ -239,7 +239,8 @@ fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
     )
     .unwrap()
-    .replace("frequency = 500.0", "frequency = 5.0");
+    .replace("frequency = 500.0", "frequency = 5.0")
+    .replace("max_cycles = 112", "max_cycles = 1");
     let case = dir.join("slow.toml");
     std::fs::write(&case, text).unwrap();
     let out = dir.join("out");
@@ -273,5 +274,92 @@ fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
         summary.contains("\"stop_reason\": \"interrupted\""),
         "{summary}"
     );
+    // The checkpoint of cycle 0 was written at the interrupt: resuming runs
+    // cycle 1 and ends with the files of an uninterrupted run.
+    let resumed = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(&case)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--resume"])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let full = dir.join("full");
+    let whole = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(&case)
+        .arg("--out")
+        .arg(&full)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(whole.status.success());
+    assert_eq!(
+        std::fs::read_to_string(&history).unwrap(),
+        std::fs::read_to_string(full.join("history.csv")).unwrap()
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_resumed_explicit_run_continues_bit_for_bit() {
+    // Checkpoints every 10 cycles of the cracked plate; resuming from cycles
+    // 60 and 70 (before and after the first ruptures at 69) gives the
+    // history and ruptures of the uninterrupted run.
+    use demfat::cycle::{Checkpoints, Limits};
+    use demfat::explicit::ExplicitCheckpoint;
+    use std::sync::atomic::AtomicBool;
+    let case = bundled("explicit_cracked_plate.toml");
+    let model = Model::from_case(&case).unwrap();
+    let settings = demfat::runner::explicit_settings(&case, &model).unwrap();
+    let limits = Limits {
+        max_cycles: 74,
+        stiffness_stop: None,
+        crack_stop: None,
+    };
+    let stop = AtomicBool::new(false);
+    let run = |checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
+               resume: Option<ExplicitCheckpoint>| {
+        let mut solver = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+        demfat::explicit::run(
+            &model,
+            &mut solver,
+            &settings,
+            &limits,
+            &mut [],
+            &stop,
+            checkpoints,
+            resume,
+        )
+        .unwrap()
+    };
+    let mut saved: Vec<ExplicitCheckpoint> = Vec::new();
+    let mut sink = |cp: &ExplicitCheckpoint| {
+        saved.push(cp.clone());
+        Ok(())
+    };
+    let full = run(
+        Some(Checkpoints {
+            every: 10,
+            sink: &mut sink,
+        }),
+        None,
+    );
+    assert!(full.ruptures.len() >= 2, "{:?}", full.ruptures);
+    let picked: Vec<ExplicitCheckpoint> = saved
+        .into_iter()
+        .filter(|cp| cp.cycle == 60 || cp.cycle == 70)
+        .collect();
+    assert_eq!(picked.len(), 2);
+    for cp in picked {
+        let at = cp.cycle;
+        let resumed = run(None, Some(cp));
+        assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
+        assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
+    }
 }

@@ -76,6 +76,17 @@ pub struct Damping {
     pub tangential: f64,
 }
 
+/// The part of [`Dynamics`] that changes from step to step.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct MotionState {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    field: ContactField,
+    time: f64,
+    steps: u64,
+    platen: Option<(f64, f64)>,
+}
+
 /// The dynamic state of the lattice.
 #[derive(Clone, Debug)]
 pub struct Dynamics {
@@ -168,6 +179,31 @@ impl Dynamics {
             load,
             damping,
             incidence: Incidence::new(lattice),
+        }
+    }
+
+    /// What changes from step to step, for checkpoints.
+    pub fn save(&self) -> MotionState {
+        MotionState {
+            u: self.u.clone(),
+            v: self.v.clone(),
+            field: self.field.clone(),
+            time: self.time,
+            steps: self.steps,
+            platen: self.platen.as_ref().map(|p| (p.u, p.v)),
+        }
+    }
+
+    /// Back to a [`Self::save`]d state of the same lattice and settings.
+    pub fn restore(&mut self, saved: MotionState) {
+        self.u = saved.u;
+        self.v = saved.v;
+        self.field = saved.field;
+        self.time = saved.time;
+        self.steps = saved.steps;
+        if let (Some(p), Some((u, v))) = (self.platen.as_mut(), saved.platen) {
+            p.u = u;
+            p.v = v;
         }
     }
 

@@ -17,13 +17,49 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::boundary::{top_reaction, Control};
-use crate::cycle::{resolve_events, HistoryRow, Limits, Observer, RunError, RunResult, StopReason};
-use crate::growth::Growth;
+use crate::cycle::{
+    resolve_events, Checkpoints, HistoryRow, Limits, Observer, RunError, RunResult, StopReason,
+};
+use crate::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::model::{Model, Peak};
 use crate::pairs::{ContactStrains, PairField};
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
 use crate::state::{DamageState, RESIDUAL_STIFFNESS};
-use integrator::{Damping, Dynamics, LoadHistory};
+use integrator::{Damping, Dynamics, LoadHistory, MotionState};
+
+/// The explicit driver's state at a load peak, before that peak's history
+/// row is recorded: what `demfat run --resume` needs to continue bit for
+/// bit (the motion, the damage and its strain history, the crack growth,
+/// the rows so far and the observers' states).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct ExplicitCheckpoint {
+    /// Completed cycles.
+    pub cycle: u64,
+    /// Damage state.
+    pub state: DamageState,
+    /// Displacements, velocities, contact field, time, steps, platen.
+    pub motion: MotionState,
+    /// Strain history and stiffness factors of the damage law.
+    pub tracker: DamageTracker,
+    /// Crack growth.
+    pub growth: Option<GrowthCheckpoint>,
+    /// The peak's response (reaction or platen displacement).
+    pub response: f64,
+    /// D of every contact at the peak (for dD/dN).
+    pub damage_at_peak: Vec<f64>,
+    /// Resets, fragment particles, unstable fracture so far.
+    pub resets: u64,
+    /// Particles that left as fragments.
+    pub fragment_particles: usize,
+    /// Whether a tip reached the toughness.
+    pub unstable: bool,
+    /// History rows before this one.
+    pub history: Vec<HistoryRow>,
+    /// Ruptures so far.
+    pub ruptures: Vec<Rupture>,
+    /// Observers' states, in the order they were given.
+    pub observers: Vec<serde_json::Value>,
+}
 
 /// Steps between two looks at the interrupt flag inside a cycle.
 const INTERRUPT_CHECK_STEPS: u64 = 1024;
@@ -57,6 +93,7 @@ pub fn critical_step(model: &Model, density: f64) -> f64 {
 }
 
 /// What the explicit run keeps between steps for the damage law.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct DamageTracker {
     pairs: PairField,
     strains: ContactStrains,
@@ -142,6 +179,11 @@ impl DamageTracker {
 /// The loop runs inside its own thread pool, so that the parallel passes of
 /// every step are started from a worker (no hand-over to the pool and back
 /// at each of the hundreds of thousands of steps).
+///
+/// With `checkpoints`, the state at a peak is written every so many cycles
+/// and, at an interrupt (also one inside a cycle), the last peak's;
+/// `resume` continues from such a state.
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     model: &Model,
     solver: &mut QuasiStatic,
@@ -149,6 +191,8 @@ pub fn run(
     stops: &Limits,
     observers: &mut [&mut dyn Observer],
     interrupt: &AtomicBool,
+    checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
+    resume: Option<ExplicitCheckpoint>,
 ) -> Result<RunResult, RunError> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = settings.threads {
@@ -157,9 +201,21 @@ pub fn run(
     let pool = pool
         .build()
         .map_err(|e| RunError::Solve(SolveError::Analysis(format!("thread pool: {e}"))))?;
-    pool.install(|| run_in_pool(model, solver, settings, stops, observers, interrupt))
+    pool.install(|| {
+        run_in_pool(
+            model,
+            solver,
+            settings,
+            stops,
+            observers,
+            interrupt,
+            checkpoints,
+            resume,
+        )
+    })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_in_pool(
     model: &Model,
     solver: &mut QuasiStatic,
@@ -167,6 +223,8 @@ fn run_in_pool(
     stops: &Limits,
     observers: &mut [&mut dyn Observer],
     interrupt: &AtomicBool,
+    mut checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
+    resume: Option<ExplicitCheckpoint>,
 ) -> Result<RunResult, RunError> {
     let start = Instant::now();
     let mut state = model.initial_state();
@@ -210,7 +268,58 @@ fn run_in_pool(
     let mut damage_at_peak = state.damage.clone();
     let mut peak = reference;
     let mut cycle = 0u64;
+    let mut last_checkpoint = 0u64;
+    if let Some(cp) = resume {
+        cycle = cp.cycle;
+        state = cp.state;
+        dynamics.restore(cp.motion);
+        tracker = cp.tracker;
+        if cycle > 0 {
+            peak = Peak {
+                u: dynamics.u.clone(),
+                field: dynamics.field.clone(),
+                pairs: tracker.pairs.clone(),
+                strains: tracker.strains.clone(),
+                response: cp.response,
+                rates: vec![0.0; nc],
+            };
+        }
+        growth = match (model.paris, cp.growth) {
+            (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
+            _ => None,
+        };
+        damage_at_peak = cp.damage_at_peak;
+        (resets, fragment_particles, unstable) = (cp.resets, cp.fragment_particles, cp.unstable);
+        history = cp.history;
+        ruptures = cp.ruptures;
+        last_checkpoint = cycle;
+        for (o, saved) in observers.iter_mut().zip(&cp.observers) {
+            o.restore(saved)?;
+        }
+    }
+    // The state at the last peak, kept for an interrupt inside a cycle.
+    let mut at_peak: Option<ExplicitCheckpoint> = None;
     let stop = 'cycles: loop {
+        if checkpoints.is_some() {
+            at_peak = Some(ExplicitCheckpoint {
+                cycle,
+                state: state.clone(),
+                motion: dynamics.save(),
+                tracker: tracker.clone(),
+                growth: growth.as_ref().map(Growth::checkpoint),
+                response: peak.response,
+                damage_at_peak: damage_at_peak.clone(),
+                resets,
+                fragment_particles,
+                unstable,
+                history: history.clone(),
+                ruptures: ruptures.clone(),
+                observers: observers
+                    .iter_mut()
+                    .map(|o| o.save())
+                    .collect::<std::io::Result<_>>()?,
+            });
+        }
         let row = HistoryRow::of(
             model,
             &state,
@@ -226,7 +335,15 @@ fn run_in_pool(
             o.record(&row, model, &state, &peak)?;
         }
         history.push(row);
-        if let Some(stop) = stops.reached(&row, unstable, interrupt) {
+        let stop = stops.reached(&row, unstable, interrupt);
+        if let (Some(cp), Some(saved)) = (checkpoints.as_mut(), at_peak.as_ref()) {
+            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
+            if due || stop == Some(StopReason::Interrupted) {
+                (cp.sink)(saved)?;
+                last_checkpoint = cycle;
+            }
+        }
+        if let Some(stop) = stop {
             break stop;
         }
         // Step to the next peak; the field of a step is that of its start.
@@ -245,6 +362,9 @@ fn run_in_pool(
             if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
                 && interrupt.load(std::sync::atomic::Ordering::Relaxed)
             {
+                if let (Some(cp), Some(saved)) = (checkpoints.as_mut(), at_peak.as_ref()) {
+                    (cp.sink)(saved)?;
+                }
                 break 'cycles StopReason::Interrupted;
             }
             dynamics.step(&model.lattice, &model.law, &tracker.factors);
