@@ -8,6 +8,9 @@ use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
 use demfat::model::Model;
 use demfat::solver::quasi_static::QuasiStatic;
 
+mod common;
+use common::interrupt_once;
+
 fn bundled(name: &str) -> Case {
     Case::from_file(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -244,27 +247,8 @@ fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
     let case = dir.join("slow.toml");
     std::fs::write(&case, text).unwrap();
     let out = dir.join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(&case)
-        .arg("--out")
-        .arg(&out)
-        .arg("--quiet")
-        .spawn()
-        .unwrap();
+    interrupt_once(&case, &out, "history.csv", 2);
     let history = out.join("history.csv");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-    while std::fs::read_to_string(&history).map_or(0, |h| h.lines().count()) < 2 {
-        assert!(std::time::Instant::now() < deadline, "no row 0");
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let kill = Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    assert_eq!(child.wait().unwrap().code(), Some(130));
     assert_eq!(
         std::fs::read_to_string(&history).unwrap().lines().count(),
         2

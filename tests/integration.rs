@@ -5,6 +5,9 @@ use std::process::Command;
 use approx::assert_relative_eq;
 use demfat::validate::{simulate, strain_plate};
 
+mod common;
+use common::interrupt_once;
+
 fn run_cli(case: &str, out: &std::path::Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_demfat"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -613,35 +616,6 @@ fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
         std::fs::read_to_string(part.join("events.csv")).unwrap(),
         std::fs::read_to_string(full.join("events.csv")).unwrap()
     );
-}
-
-/// Runs `case` into `out`, sends SIGINT once `out/file` has `lines` lines,
-/// and checks the exit code 130.
-fn interrupt_once(case: &std::path::Path, out: &std::path::Path, file: &str, lines: usize) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(case)
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet")
-        .spawn()
-        .unwrap();
-    let watched = out.join(file);
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
-    while std::fs::read_to_string(&watched).map_or(0, |h| h.lines().count()) < lines {
-        assert!(
-            std::time::Instant::now() < deadline,
-            "no progress in {file}"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let kill = Command::new("kill")
-        .arg("-INT")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    assert_eq!(child.wait().unwrap().code(), Some(130));
 }
 
 fn run_cli_args(

@@ -1,0 +1,32 @@
+//! Helpers shared by the integration test crates.
+
+use std::process::Command;
+
+/// Runs `case` into `out`, sends SIGINT once `out/file` has `lines` lines,
+/// and checks the exit code 130.
+pub fn interrupt_once(case: &std::path::Path, out: &std::path::Path, file: &str, lines: usize) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .spawn()
+        .unwrap();
+    let watched = out.join(file);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::fs::read_to_string(&watched).map_or(0, |h| h.lines().count()) < lines {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no progress in {file}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+}
