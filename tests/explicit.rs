@@ -9,7 +9,7 @@ use demfat::model::Model;
 use demfat::solver::quasi_static::QuasiStatic;
 
 mod common;
-use common::interrupt_once;
+use common::{interrupt_once, run_cli_args};
 
 fn bundled(name: &str) -> Case {
     Case::from_file(
@@ -260,28 +260,14 @@ fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
     );
     // The checkpoint of cycle 0 was written at the interrupt: resuming runs
     // cycle 1 and ends with the files of an uninterrupted run.
-    let resumed = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(&case)
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet", "--resume"])
-        .output()
-        .unwrap();
+    let resumed = run_cli_args(&case, &out, &["--resume"]);
     assert!(
         resumed.status.success(),
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
     let full = dir.join("full");
-    let whole = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(&case)
-        .arg("--out")
-        .arg(&full)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let whole = run_cli_args(&case, &full, &[]);
     assert!(whole.status.success());
     assert_eq!(
         std::fs::read_to_string(&history).unwrap(),

@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 use demfat::validate::{simulate, strain_plate};
 
 mod common;
-use common::interrupt_once;
+use common::{interrupt_once, run_cli_args};
 
 fn run_cli(case: &str, out: &std::path::Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_demfat"))
@@ -594,15 +594,7 @@ fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
         cut.len() < full_history.len(),
         "the run was not interrupted"
     );
-    let resumed = Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .arg("run")
-        .arg(path)
-        .arg("--out")
-        .arg(&part)
-        .args(["--quiet", "--resume"])
-        .output()
-        .unwrap();
+    let resumed = run_cli_args(path, &part, &["--resume"]);
     assert!(
         resumed.status.success(),
         "{}",
@@ -616,20 +608,4 @@ fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
         std::fs::read_to_string(part.join("events.csv")).unwrap(),
         std::fs::read_to_string(full.join("events.csv")).unwrap()
     );
-}
-
-fn run_cli_args(
-    case: &std::path::Path,
-    out: &std::path::Path,
-    extra: &[&str],
-) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_demfat"))
-        .arg("run")
-        .arg(case)
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet")
-        .args(extra)
-        .output()
-        .unwrap()
 }

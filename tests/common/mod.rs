@@ -30,3 +30,20 @@ pub fn interrupt_once(case: &std::path::Path, out: &std::path::Path, file: &str,
     assert!(kill.success());
     assert_eq!(child.wait().unwrap().code(), Some(130));
 }
+
+/// `demfat run CASE --out OUT --quiet EXTRA...`.
+pub fn run_cli_args(
+    case: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap()
+}
