@@ -166,6 +166,19 @@ impl DamageTracker {
             });
     }
 
+    /// The peak of the history row: the motion's field and these pairs
+    /// (no damage rates: the explicit mode integrates them in time).
+    fn peak(&self, dynamics: &Dynamics, response: f64) -> Peak {
+        Peak {
+            u: dynamics.u.clone(),
+            field: dynamics.field.clone(),
+            pairs: self.pairs.clone(),
+            strains: self.strains.clone(),
+            response,
+            rates: vec![0.0; self.factors.len()],
+        }
+    }
+
     /// After ruptures and resets: the new factors at once.
     fn refresh_factors(&mut self, state: &DamageState) {
         self.factors = state.stiffness_factors();
@@ -275,14 +288,7 @@ fn run_in_pool(
         dynamics.restore(cp.motion);
         tracker = cp.tracker;
         if cycle > 0 {
-            peak = Peak {
-                u: dynamics.u.clone(),
-                field: dynamics.field.clone(),
-                pairs: tracker.pairs.clone(),
-                strains: tracker.strains.clone(),
-                response: cp.response,
-                rates: vec![0.0; nc],
-            };
+            peak = tracker.peak(&dynamics, cp.response);
         }
         growth = match (model.paris, cp.growth) {
             (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
@@ -384,14 +390,7 @@ fn run_in_pool(
                 settings.dt
             ))));
         }
-        peak = Peak {
-            u: dynamics.u.clone(),
-            field: dynamics.field.clone(),
-            pairs: tracker.pairs.clone(),
-            strains: tracker.strains.clone(),
-            response,
-            rates: vec![0.0; nc],
-        };
+        peak = tracker.peak(&dynamics, response);
         let rate_d = Growth::damage_rates(&model.l2r, &damage_at_peak, &state.y, 1);
         damage_at_peak.clone_from(&state.damage);
         let Some(g) = growth.as_mut() else { continue };
