@@ -391,10 +391,7 @@ pub fn run_from(
     }
     let stop = loop {
         let saved: Vec<serde_json::Value> = if checkpoints.is_some() {
-            observers
-                .iter_mut()
-                .map(|o| o.save())
-                .collect::<std::io::Result<_>>()?
+            save_observers(observers)?
         } else {
             Vec::new()
         };
@@ -540,6 +537,14 @@ pub fn run_from(
         fragment_particles,
         grounded_at,
     })
+}
+
+/// Every observer's [`Observer::save`], in order, for a checkpoint (both
+/// drivers).
+pub(crate) fn save_observers(
+    observers: &mut [&mut dyn Observer],
+) -> std::io::Result<Vec<serde_json::Value>> {
+    observers.iter_mut().map(|o| o.save()).collect()
 }
 
 /// What resolving the contacts at D = 1 of one state led to.

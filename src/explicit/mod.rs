@@ -18,7 +18,8 @@ use rayon::prelude::*;
 
 use crate::boundary::{top_reaction, Control};
 use crate::cycle::{
-    resolve_events, Checkpoints, HistoryRow, Limits, Observer, RunError, RunResult, StopReason,
+    resolve_events, save_observers, Checkpoints, HistoryRow, Limits, Observer, RunError, RunResult,
+    StopReason,
 };
 use crate::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::model::{Model, Peak};
@@ -320,10 +321,7 @@ fn run_in_pool(
                 unstable,
                 history: history.clone(),
                 ruptures: ruptures.clone(),
-                observers: observers
-                    .iter_mut()
-                    .map(|o| o.save())
-                    .collect::<std::io::Result<_>>()?,
+                observers: save_observers(observers)?,
             });
         }
         let row = HistoryRow::of(
