@@ -25,12 +25,13 @@ fn main() {
     let t_eval = t.elapsed();
     let tm = solver.timings;
     println!(
-        "d = {d} mm: particles {}, contacts {}, DOF {}, nnz(K) {}, nnz(L) {}, lattice+model {:.2} s, symbolic {:.2} s, assembly {:.3} s, numeric {:.3} s, solve {:.3} s, whole evaluation {:.3} s, platen u {:.4e}",
+        "d = {d} mm: particles {}, contacts {}, DOF {}, nnz(K) {}, nnz(L) {}, flops {:.3e}, lattice+model {:.2} s, symbolic {:.2} s, assembly {:.3} s, numeric {:.3} s, solve {:.3} s, whole evaluation {:.3} s, platen u {:.4e}",
         model.lattice.particles.len(),
         model.lattice.contacts.len(),
         solver.size(),
         solver.nnz(),
         solver.factor_nnz(),
+        solver.factor_flops(),
         t_model.as_secs_f64(),
         t_symbolic.as_secs_f64(),
         tm.assembly.as_secs_f64(),

@@ -218,3 +218,30 @@ fn reused_factorisation_gives_the_direct_solution() {
         assert_eq!(direct.factorisations, 3);
     }
 }
+
+/// Factorisation work of the 80 × 120 mm plate's solver at diameter `d`.
+fn factor_flops(d: f64) -> (usize, f64) {
+    let l = Lattice::rectangle(&PlateSpec {
+        width: 0.08,
+        height: 0.12,
+        diameter: d,
+    })
+    .unwrap();
+    let dofs = DofMap::new(&l, Control::Strain, 1e-4, 0.002);
+    let solver = QuasiStatic::new(&l, dofs).unwrap();
+    (solver.size(), solver.factor_flops())
+}
+
+#[test]
+fn the_ordering_gives_the_work_of_nested_dissection() {
+    // A 2D lattice ordered by nested dissection costs O(n^1.5) to factorise
+    // (George 1973): halving d (n × 4) multiplies the work by 8. A greedy
+    // ordering grows faster (AMD here: × 11.5 from d = 2 to 1 mm).
+    let (n2, w2) = factor_flops(0.002);
+    let (n1, w1) = factor_flops(0.001);
+    let exponent = (w1 / w2).ln() / (n1 as f64 / n2 as f64).ln();
+    assert!(
+        (1.3..1.65).contains(&exponent),
+        "work ∝ n^{exponent:.3} ({w2:.3e} -> {w1:.3e} flops for {n2} -> {n1} DOF)"
+    );
+}

@@ -6,5 +6,6 @@
 //! - [`pcg`]: preconditioned conjugate gradients, with an older
 //!   factorisation as the preconditioner (factorisation reuse).
 
+pub mod ordering;
 pub mod pcg;
 pub mod quasi_static;

@@ -2,7 +2,7 @@
 //! sparse Cholesky factorisation (faer).
 //!
 //! The pattern (upper triangle, compressed columns) and its symbolic
-//! analysis with an AMD ordering are built once per topology; each solve
+//! analysis with a nested-dissection ordering are built once per topology; each solve
 //! refills the values and refactorises numerically into the same buffer.
 //! Broken contacts keep their slots with zero values, so the pattern and the
 //! symbolic factorisation never change.
@@ -11,7 +11,6 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
@@ -19,9 +18,11 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::ordering::nested_dissection;
 use super::pcg;
 use crate::boundary::{DofMap, Slot};
 use crate::contact::{dof_indices, ContactFrame, ContactLaw};
+use crate::ids::ParticleId;
 use crate::lattice::Lattice;
 
 /// Why a solve failed.
@@ -160,12 +161,12 @@ fn entry_slots(
         .collect()
 }
 
-/// Fill-reducing ordering of the reduced DOF: AMD on the graph whose nodes
-/// are the particles, each particle's DOF numbered together, and the
-/// platen's row (coupled to the whole top row) last, where it adds one dense
-/// row to the factor instead of a clique. Returns the new index of each
-/// reduced DOF.
-fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveError> {
+/// Fill-reducing ordering of the reduced DOF: nested dissection of the
+/// particle graph ([`super::ordering`]), each particle's DOF numbered
+/// together, and the platen's row (coupled to the whole top row) last, where
+/// it adds one dense row to the factor instead of a clique. Returns the new
+/// index of each reduced DOF.
+fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Vec<u32> {
     let n = dofs.free_count();
     let np = lattice.particles.len();
     // Node of each reduced DOF: its particle, or `np` for the platen row.
@@ -175,38 +176,16 @@ fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveErro
             node_of[*r as usize] = if dofs.platen == Some(*r) { np } else { k / 3 };
         }
     }
-    let mut cols: Vec<Vec<usize>> = (0..np).map(|v| vec![v]).collect();
-    for c in 0..lattice.contacts.len() {
-        let g = contact_dofs(lattice, dofs, c);
-        for a in g.iter().flatten() {
-            for b in g.iter().flatten() {
-                let (na, nb) = (node_of[*a], node_of[*b]);
-                if na <= nb && nb < np {
-                    cols[nb].push(na);
-                }
-            }
+    let mut ptr = vec![0usize];
+    let mut adj = Vec::new();
+    for p in 0..np {
+        for c in lattice.contacts_of(ParticleId::from_usize(p)) {
+            let (i, j) = (lattice.contacts.i[c.idx()], lattice.contacts.j[c.idx()]);
+            adj.push(if i.idx() == p { j.idx() } else { i.idx() });
         }
+        ptr.push(adj.len());
     }
-    let mut col_ptr = vec![0usize];
-    let mut row_idx = Vec::new();
-    for col in cols.iter_mut() {
-        col.sort_unstable();
-        col.dedup();
-        row_idx.extend_from_slice(col);
-        col_ptr.push(row_idx.len());
-    }
-    let mut perm = vec![0usize; np];
-    let mut perm_inv = vec![0usize; np];
-    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(np, row_idx.len()))
-        .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
-    amd::order(
-        &mut perm,
-        &mut perm_inv,
-        SymbolicSparseColMatRef::new_checked(np, np, &col_ptr, None, &row_idx),
-        amd::Control::default(),
-        MemStack::new(&mut mem),
-    )
-    .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
+    let order = nested_dissection(&lattice.particles.x, &lattice.particles.y, &ptr, &adj);
     // DOF of each node, in increasing reduced index.
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); np + 1];
     for (r, &node) in node_of.iter().enumerate() {
@@ -214,13 +193,13 @@ fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Result<Vec<u32>, SolveErro
     }
     let mut new_index = vec![0u32; n];
     let mut next = 0u32;
-    for node in perm.iter().copied().chain(std::iter::once(np)) {
+    for node in order.into_iter().chain(std::iter::once(np)) {
         for &r in &members[node] {
             new_index[r] = next;
             next += 1;
         }
     }
-    Ok(new_index)
+    new_index
 }
 
 /// Position of an entry in the value array, or `SKIP`.
@@ -269,12 +248,12 @@ impl QuasiStatic {
     /// Builds the pattern for `lattice` under the boundary conditions
     /// `dofs`, orders it and analyses it symbolically.
     ///
-    /// The fill-reducing ordering is AMD on the particle graph, each
+    /// The fill-reducing ordering is nested dissection of the particle graph, each
     /// particle's DOF kept together (blocks of 3 make dense supernodes), and
     /// the reduced system is renumbered in that order once, so that each
     /// numeric factorisation reads the values without permuting them.
     pub fn new(lattice: &Lattice, dofs: DofMap) -> Result<Self, SolveError> {
-        let dofs = dofs.renumbered(&node_ordering(lattice, &dofs)?);
+        let dofs = dofs.renumbered(&node_ordering(lattice, &dofs));
         let n = dofs.free_count();
         let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Upper);
         let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
@@ -382,6 +361,40 @@ impl QuasiStatic {
     /// Stored entries of the upper triangle of K.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
+    }
+
+    /// Floating-point operations of one numeric factorisation: `Σ_j c_j²`
+    /// over the columns of L, `c_j` the entries below the diagonal of
+    /// column j (the count of the multiply-adds and of the column
+    /// scalings, to leading order).
+    pub fn factor_flops(&self) -> f64 {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let (begin, end) = (s.supernode_begin(), s.supernode_end());
+                let rows = s.col_ptr_for_row_idx();
+                (0..s.n_supernodes())
+                    .map(|k| {
+                        let width = end[k] - begin[k];
+                        let below = (rows[k + 1] - rows[k]) as f64;
+                        (0..width)
+                            .map(|j| {
+                                let c = (width - j - 1) as f64 + below;
+                                c * c
+                            })
+                            .sum::<f64>()
+                    })
+                    .sum()
+            }
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let ptr = s.col_ptr();
+                (0..ptr.len() - 1)
+                    .map(|j| {
+                        let c = (ptr[j + 1] - ptr[j]).saturating_sub(1) as f64;
+                        c * c
+                    })
+                    .sum()
+            }
+        }
     }
 
     /// Entries of the Cholesky factor L.
