@@ -6,7 +6,7 @@ use demfat::boundary::{Control, DofMap, Slot};
 use demfat::contact::{gather, ContactFrame, ContactLaw};
 use demfat::lattice::{Lattice, PlateSpec};
 use demfat::material::{Elastic, Springs};
-use demfat::solver::quasi_static::QuasiStatic;
+use demfat::solver::quasi_static::{QuasiStatic, Split};
 
 fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
     let l = Lattice::rectangle(&PlateSpec {
@@ -228,7 +228,7 @@ fn factor_flops(d: f64) -> (usize, f64) {
     })
     .unwrap();
     let dofs = DofMap::new(&l, Control::Strain, 1e-4, 0.002);
-    let solver = QuasiStatic::new(&l, dofs).unwrap();
+    let solver = QuasiStatic::with_split(&l, dofs, Split::Whole).unwrap();
     (solver.size(), solver.factor_flops())
 }
 
@@ -244,4 +244,56 @@ fn the_ordering_gives_the_work_of_nested_dissection() {
         (1.3..1.65).contains(&exponent),
         "work ∝ n^{exponent:.3} ({w2:.3e} -> {w1:.3e} flops for {n2} -> {n1} DOF)"
     );
+}
+
+#[test]
+fn the_factorisation_in_two_halves_gives_the_whole_solution() {
+    for control in [Control::Strain, Control::Stress] {
+        let (l, law, _, factors) = setup(control);
+        let dofs = || {
+            let load = if control == Control::Strain {
+                1e-4
+            } else {
+                1e6
+            };
+            DofMap::new(&l, control, load, 0.002)
+        };
+        let mut whole = QuasiStatic::with_split(&l, dofs(), Split::Whole).unwrap();
+        let mut halves = QuasiStatic::with_split(&l, dofs(), Split::Halves).unwrap();
+        assert!(!whole.is_split() && halves.is_split());
+        // Two damage fields, solved with the same split factorisation
+        // object (its buffers reused).
+        for shift in [0.0, 0.3] {
+            let f: Vec<f64> = factors.iter().map(|x| (x - shift).max(0.05)).collect();
+            let a = whole.solve(&l, &law, &f).unwrap();
+            let b = halves.solve(&l, &law, &f).unwrap();
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-10 * scale,
+                    "{control:?}, shift {shift}: DOF {k}: {x} vs {y}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_singular_half_is_reported_at_its_dof() {
+    // No stiffness at all: the first pivot is not positive, in either
+    // factorisation.
+    let (l, law, _, factors) = setup(Control::Strain);
+    let zero = vec![0.0; factors.len()];
+    for split in [Split::Whole, Split::Halves] {
+        let dofs = DofMap::new(&l, Control::Strain, 1e-4, 0.002);
+        let mut solver = QuasiStatic::with_split(&l, dofs, split).unwrap();
+        let err = solver.solve(&l, &law, &zero).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                demfat::solver::quasi_static::SolveError::Singular { .. }
+            ),
+            "{split:?}: {err:?}"
+        );
+    }
 }

@@ -9,3 +9,4 @@
 pub mod ordering;
 pub mod pcg;
 pub mod quasi_static;
+pub mod substructure;

@@ -12,11 +12,22 @@
 /// Regions this small are numbered as they come (their fill is local).
 const LEAF: usize = 8;
 
+/// A nested-dissection ordering.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dissection {
+    /// The nodes, first eliminated first.
+    pub order: Vec<usize>,
+    /// Node counts of the two halves of the first cut: `order` is the first
+    /// half, then the second, then the separator between them (None when
+    /// the graph was too small to cut).
+    pub halves: Option<[usize; 2]>,
+}
+
 /// Elimination order of the nodes of a graph with coordinates `x`, `y` and
-/// symmetric adjacency `(ptr, adj)` (compressed rows, no self loops):
-/// returns the nodes, first eliminated first.
-pub fn nested_dissection(x: &[f64], y: &[f64], ptr: &[usize], adj: &[usize]) -> Vec<usize> {
+/// symmetric adjacency `(ptr, adj)` (compressed rows, no self loops).
+pub fn nested_dissection(x: &[f64], y: &[f64], ptr: &[usize], adj: &[usize]) -> Dissection {
     let n = x.len();
+    let mut halves = None;
     let mut order = Vec::with_capacity(n);
     // Region label of each node: nodes compare labels to find the cut.
     let mut label = vec![0u32; n];
@@ -74,12 +85,15 @@ pub fn nested_dissection(x: &[f64], y: &[f64], ptr: &[usize], adj: &[usize]) -> 
         rest.sort_unstable();
         let mut separator = separator;
         separator.sort_unstable();
+        if halves.is_none() {
+            halves = Some([low.len(), rest.len()]);
+        }
         // Popped in reverse: low, then rest, then the separator.
         stack.push(Task::Emit(separator));
         stack.push(Task::Split(rest));
         stack.push(Task::Split(low));
     }
-    order
+    Dissection { order, halves }
 }
 
 #[cfg(test)]
@@ -107,7 +121,7 @@ mod tests {
     #[test]
     fn every_node_is_ordered_once() {
         let (x, y, ptr, adj) = path(1000);
-        let mut order = nested_dissection(&x, &y, &ptr, &adj);
+        let mut order = nested_dissection(&x, &y, &ptr, &adj).order;
         order.sort_unstable();
         assert_eq!(order, (0..1000).collect::<Vec<_>>());
     }
@@ -117,7 +131,9 @@ mod tests {
         // 100 nodes: the low half is 0..50, the separator the high half's
         // node touching it, 50.
         let (x, y, ptr, adj) = path(100);
-        let order = nested_dissection(&x, &y, &ptr, &adj);
+        let dissection = nested_dissection(&x, &y, &ptr, &adj);
+        assert_eq!(dissection.halves, Some([50, 49]));
+        let order = dissection.order;
         assert_eq!(*order.last().unwrap(), 50);
         // The two halves are eliminated before it, each contiguous.
         let position = |v: usize| order.iter().position(|&w| w == v).unwrap();

@@ -10,7 +10,7 @@
 use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
@@ -20,6 +20,7 @@ use faer::{Conj, MatMut, Par, Side};
 
 use super::ordering::nested_dissection;
 use super::pcg;
+use super::substructure::{Halves, NotPositive};
 use crate::boundary::{DofMap, Slot};
 use crate::contact::{dof_indices, ContactFrame, ContactLaw};
 use crate::ids::ParticleId;
@@ -165,8 +166,10 @@ fn entry_slots(
 /// particle graph ([`super::ordering`]), each particle's DOF numbered
 /// together, and the platen's row (coupled to the whole top row) last, where
 /// it adds one dense row to the factor instead of a clique. Returns the new
-/// index of each reduced DOF.
-fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Vec<u32> {
+/// index of each reduced DOF and, when the lattice was cut, the DOF counts
+/// of the two halves of the first cut (numbered first, the separator after
+/// them).
+fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> (Vec<u32>, Option<[usize; 2]>) {
     let n = dofs.free_count();
     let np = lattice.particles.len();
     // Node of each reduced DOF: its particle, or `np` for the platen row.
@@ -185,21 +188,140 @@ fn node_ordering(lattice: &Lattice, dofs: &DofMap) -> Vec<u32> {
         }
         ptr.push(adj.len());
     }
-    let order = nested_dissection(&lattice.particles.x, &lattice.particles.y, &ptr, &adj);
+    let dissection = nested_dissection(&lattice.particles.x, &lattice.particles.y, &ptr, &adj);
     // DOF of each node, in increasing reduced index.
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); np + 1];
     for (r, &node) in node_of.iter().enumerate() {
         members[node].push(r);
     }
+    // The halves, the separator, then the platen (which may touch both
+    // halves: it counts with the separator).
     let mut new_index = vec![0u32; n];
     let mut next = 0u32;
-    for node in order.into_iter().chain(std::iter::once(np)) {
+    let mut ends = [0usize; 2];
+    let [a, b] = dissection.halves.unwrap_or([0, 0]);
+    for (k, node) in dissection
+        .order
+        .into_iter()
+        .chain(std::iter::once(np))
+        .enumerate()
+    {
         for &r in &members[node] {
             new_index[r] = next;
             next += 1;
         }
+        if k + 1 == a {
+            ends[0] = next as usize;
+        }
+        if k + 1 == a + b {
+            ends[1] = next as usize;
+        }
     }
-    new_index
+    let halves = [ends[0], ends[1] - ends[0]];
+    (new_index, dissection.halves.map(|_| halves))
+}
+
+/// Systems from this many reduced DOF up are factorised in two halves
+/// ([`Split::Auto`]).
+pub const SPLIT_FROM_DOF: usize = 20_000;
+
+/// How the stiffness is factorised.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Split {
+    /// In two halves from [`SPLIT_FROM_DOF`] unknowns up, whole below.
+    Auto,
+    /// One sparse Cholesky factor of the whole K.
+    Whole,
+    /// Two halves factorised in parallel and the separator's Schur
+    /// complement ([`Halves`]), when the lattice is large enough to cut.
+    Halves,
+}
+
+/// One sparse Cholesky factorisation of the whole K.
+struct Whole {
+    symbolic: SymbolicCholesky<usize>,
+    /// The triangle of K the factorisation reads.
+    side: Side,
+    factor: Vec<f64>,
+    mem: MemBuffer,
+}
+
+impl Whole {
+    /// Analyses K (size `n`, upper triangle `(col_ptr, row_idx)`), in the
+    /// order it is numbered.
+    fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<Self, String> {
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| format!("{e:?}"))?;
+        // The supernodal factorisation reads the lower triangle, the
+        // simplicial one the upper.
+        let side = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(_) => Side::Lower,
+            SymbolicCholeskyRaw::Simplicial(_) => Side::Upper,
+        };
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let mem = MemBuffer::try_new(req).map_err(|e| format!("{e:?}"))?;
+        Ok(Self {
+            factor: vec![0.0; symbolic.len_val()],
+            symbolic,
+            side,
+            mem,
+        })
+    }
+
+    fn factorize(
+        &mut self,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+        values: &[f64],
+    ) -> Result<(), NotPositive> {
+        let n = col_ptr.len() - 1;
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
+        self.symbolic
+            .factorize_numeric_llt(
+                &mut self.factor,
+                SparseColMatRef::new(pattern, values),
+                self.side,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.mem),
+                Default::default(),
+            )
+            .map(|_| ())
+            .map_err(|LltError::NonPositivePivot { index }| NotPositive(index))
+    }
+}
+
+/// The factorisation in use.
+enum Factor {
+    Whole(Box<Whole>),
+    Halves(Box<Halves>),
+}
+
+impl Factor {
+    /// `x ← K⁻¹ x` with the last factorisation.
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        match self {
+            Factor::Whole(w) => {
+                let n = x.len();
+                LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    Par::Seq,
+                    MemStack::new(&mut w.mem),
+                );
+            }
+            Factor::Halves(h) => h.solve_in_place(x),
+        }
+    }
 }
 
 /// Position of an entry in the value array, or `SKIP`.
@@ -209,17 +331,13 @@ const SKIP: u32 = u32::MAX;
 /// numeric buffers.
 pub struct QuasiStatic {
     dofs: DofMap,
-    /// Which triangle of K is stored.
-    side: Side,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     /// For each contact, the value slot of each of its 36 local entries (row-major).
     entry_slot: Vec<[u32; 36]>,
-    symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
-    factor: Vec<f64>,
+    factor: Factor,
     rhs: Vec<f64>,
-    mem: MemBuffer,
     /// Value slots of the diagonal of anchored rows (fragments), and the
     /// stiffness added there, N/m.
     anchors: Vec<u32>,
@@ -253,45 +371,40 @@ impl QuasiStatic {
     /// the reduced system is renumbered in that order once, so that each
     /// numeric factorisation reads the values without permuting them.
     pub fn new(lattice: &Lattice, dofs: DofMap) -> Result<Self, SolveError> {
-        let dofs = dofs.renumbered(&node_ordering(lattice, &dofs));
+        Self::with_split(lattice, dofs, Split::Auto)
+    }
+
+    /// [`Self::new`] with the choice of a whole or a split factorisation.
+    pub fn with_split(lattice: &Lattice, dofs: DofMap, split: Split) -> Result<Self, SolveError> {
+        let analysis = |e: String| SolveError::Analysis(e);
+        let (order, halves) = node_ordering(lattice, &dofs);
+        let dofs = dofs.renumbered(&order);
         let n = dofs.free_count();
-        let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Upper);
-        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            pattern,
-            Side::Upper,
-            SymmetricOrdering::Identity,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
-        // The supernodal factorisation reads the lower triangle, the
-        // simplicial one the upper: store the side it reads.
-        let side = match symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(_) => Side::Lower,
-            SymbolicCholeskyRaw::Simplicial(_) => Side::Upper,
+        let halves = match split {
+            Split::Whole => None,
+            Split::Auto if n < SPLIT_FROM_DOF => None,
+            Split::Auto | Split::Halves => halves,
         };
-        let (col_ptr, row_idx) = match side {
-            Side::Upper => (col_ptr, row_idx),
-            Side::Lower => build_pattern(lattice, &dofs, Side::Lower),
+        let (side, factor) = if let Some(lens) = halves {
+            let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Lower);
+            let h = Halves::new(lens, n, &col_ptr, &row_idx).map_err(analysis)?;
+            (Side::Lower, Factor::Halves(Box::new(h)))
+        } else {
+            let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Upper);
+            let w = Whole::new(n, &col_ptr, &row_idx).map_err(analysis)?;
+            (w.side, Factor::Whole(Box::new(w)))
         };
+        let (col_ptr, row_idx) = build_pattern(lattice, &dofs, side);
         let entry_slot = entry_slots(lattice, &dofs, &col_ptr, &row_idx, side);
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        ]);
-        let mem = MemBuffer::try_new(req).map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
         let nnz = row_idx.len();
         Ok(Self {
-            side,
-            factor: vec![0.0; symbolic.len_val()],
+            factor,
             values: vec![0.0; nnz],
             rhs: vec![0.0; n],
             dofs,
             col_ptr,
             row_idx,
             entry_slot,
-            symbolic,
-            mem,
             anchors: Vec::new(),
             anchor_stiffness: 0.0,
             diagonal: Vec::new(),
@@ -304,6 +417,11 @@ impl QuasiStatic {
             factorisations: 0,
             iterations: 0,
         })
+    }
+
+    /// Whether the factorisation is split in two halves ([`Halves`]).
+    pub fn is_split(&self) -> bool {
+        matches!(self.factor, Factor::Halves(_))
     }
 
     /// Turns factorisation reuse on (`Some`) or off.
@@ -363,43 +481,21 @@ impl QuasiStatic {
         self.row_idx.len()
     }
 
-    /// Floating-point operations of one numeric factorisation: `Σ_j c_j²`
-    /// over the columns of L, `c_j` the entries below the diagonal of
-    /// column j (the count of the multiply-adds and of the column
-    /// scalings, to leading order).
+    /// Floating-point operations of one numeric factorisation (see
+    /// [`factor_flops`]).
     pub fn factor_flops(&self) -> f64 {
-        match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                let (begin, end) = (s.supernode_begin(), s.supernode_end());
-                let rows = s.col_ptr_for_row_idx();
-                (0..s.n_supernodes())
-                    .map(|k| {
-                        let width = end[k] - begin[k];
-                        let below = (rows[k + 1] - rows[k]) as f64;
-                        (0..width)
-                            .map(|j| {
-                                let c = (width - j - 1) as f64 + below;
-                                c * c
-                            })
-                            .sum::<f64>()
-                    })
-                    .sum()
-            }
-            SymbolicCholeskyRaw::Simplicial(s) => {
-                let ptr = s.col_ptr();
-                (0..ptr.len() - 1)
-                    .map(|j| {
-                        let c = (ptr[j + 1] - ptr[j]).saturating_sub(1) as f64;
-                        c * c
-                    })
-                    .sum()
-            }
+        match &self.factor {
+            Factor::Whole(w) => factor_flops(&w.symbolic),
+            Factor::Halves(h) => h.flops(),
         }
     }
 
     /// Entries of the Cholesky factor L.
     pub fn factor_nnz(&self) -> usize {
-        self.factor.len()
+        match &self.factor {
+            Factor::Whole(w) => w.factor.len(),
+            Factor::Halves(h) => h.nnz(),
+        }
     }
 
     /// Fills K (upper triangle) and the right-hand side `f - K_fp u_p` for
@@ -530,44 +626,21 @@ impl QuasiStatic {
     pub fn factorize(&mut self) -> Result<(), SolveError> {
         let start = Instant::now();
         let n = self.size();
-        let pattern =
-            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
-        let a = SparseColMatRef::new(pattern, &self.values);
-        let result = self.symbolic.factorize_numeric_llt(
-            &mut self.factor,
-            a,
-            self.side,
-            LltRegularization::default(),
-            Par::Seq,
-            MemStack::new(&mut self.mem),
-            Default::default(),
-        );
+        let result = match &mut self.factor {
+            Factor::Whole(w) => w.factorize(&self.col_ptr, &self.row_idx, &self.values),
+            Factor::Halves(h) => h.factorize(&self.values),
+        };
         self.timings.factorisation += start.elapsed();
         self.factorisations += 1;
-        match result {
-            Ok(_) => Ok(()),
-            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
-                Err(SolveError::Singular {
-                    pivot: index,
-                    size: n,
-                })
-            }
-        }
+        result.map_err(|NotPositive(pivot)| SolveError::Singular { pivot, size: n })
     }
 
     /// Solves with the current factorisation and right-hand side and returns
     /// the full displacement vector (3 DOF per particle).
     pub fn back_substitute(&mut self) -> Vec<f64> {
         let start = Instant::now();
-        let n = self.size();
         let mut x = self.rhs.clone();
-        let llt = LltRef::new(&self.symbolic, &self.factor);
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut x, n, 1),
-            Par::Seq,
-            MemStack::new(&mut self.mem),
-        );
+        self.factor.solve_in_place(&mut x);
         self.timings.solve += start.elapsed();
         self.dofs.expand(&x)
     }
@@ -609,21 +682,12 @@ impl QuasiStatic {
         let reuse = self.reuse?;
         let current = self.current.as_mut().filter(|p| !p.stale)?;
         let start = Instant::now();
-        let n = self.dofs.free_count();
-        let llt = LltRef::new(&self.symbolic, &self.factor);
-        let mem = &mut self.mem;
+        let factor = &mut self.factor;
         let (col_ptr, row_idx, values) = (&self.col_ptr, &self.row_idx, &self.values);
         let result = pcg::solve(
             &self.rhs,
             |x, y| symmetric_multiply(col_ptr, row_idx, values, x, y),
-            |r| {
-                llt.solve_in_place_with_conj(
-                    Conj::No,
-                    MatMut::from_column_major_slice_mut(r, n, 1),
-                    Par::Seq,
-                    MemStack::new(mem),
-                )
-            },
+            |r| factor.solve_in_place(r),
             reuse.tolerance,
             reuse.max_iterations,
         );
@@ -663,5 +727,39 @@ fn symmetric_multiply(
             }
         }
         y[col] += sum;
+    }
+}
+
+/// Floating-point operations of one numeric factorisation with `symbolic`:
+/// `Σ_j c_j²` over the columns of L, `c_j` the entries below the diagonal
+/// of column j (the count of the multiply-adds and of the column scalings,
+/// to leading order).
+pub fn factor_flops(symbolic: &SymbolicCholesky<usize>) -> f64 {
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let (begin, end) = (s.supernode_begin(), s.supernode_end());
+            let rows = s.col_ptr_for_row_idx();
+            (0..s.n_supernodes())
+                .map(|k| {
+                    let width = end[k] - begin[k];
+                    let below = (rows[k + 1] - rows[k]) as f64;
+                    (0..width)
+                        .map(|j| {
+                            let c = (width - j - 1) as f64 + below;
+                            c * c
+                        })
+                        .sum::<f64>()
+                })
+                .sum()
+        }
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            let ptr = s.col_ptr();
+            (0..ptr.len() - 1)
+                .map(|j| {
+                    let c = (ptr[j + 1] - ptr[j]).saturating_sub(1) as f64;
+                    c * c
+                })
+                .sum()
+        }
     }
 }

@@ -1,0 +1,384 @@
+//! The stiffness factorisation split in two halves that are factorised at
+//! the same time (one per core), joined by the dense Schur complement of
+//! the separator between them.
+//!
+//! The nested dissection ([`super::ordering`]) numbers the reduced DOF as
+//! `[H1, H2, S]`: two halves of the plate with no stiffness between them
+//! and the separator row `S`. With `K_h` the principal submatrix of K on
+//! `H_h ∪ S` (the half with the separator, the other half held fixed), its
+//! Cholesky factor is `[L_h 0; B_h L_Sh]` with `L_Sh L_Shᵀ = K_SS - K_Sh
+//! K_hh⁻¹ K_hS`, so the Schur complement of the separator in the whole
+//! plate is
+//!
+//! `Σ = L_S1 L_S1ᵀ + L_S2 L_S2ᵀ - K_SS`,
+//!
+//! factorised densely (S is one row of particles: ~1000 DOF at d = 0.25 mm
+//! on the 80 mm plate). A solve runs the two halves' forward substitutions
+//! (`[f_h; 0] → [y_h; s_h]`, `K_Sh K_hh⁻¹ f_h = -L_Sh s_h`), the separator
+//! `Σ x_S = f_S - Σ_h K_Sh K_hh⁻¹ f_h`, and the two back substitutions of
+//! `[y_h; L_Shᵀ x_S]`, which return `[x_h; x_S]`. Each half is computed
+//! sequentially, so results do not depend on the thread count.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, Mat, MatMut, Par, Side};
+
+/// A non-positive pivot at this reduced DOF.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct NotPositive(pub usize);
+
+/// One half with the separator: `K_h` and its factor.
+struct Half {
+    /// First reduced DOF of the half and their count.
+    start: usize,
+    len: usize,
+    /// Lower triangle of `K_h` (local numbering: the half, then S).
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// Value slot in the whole K of each stored entry.
+    from: Vec<usize>,
+    values: Vec<f64>,
+    symbolic: SymbolicCholesky<usize>,
+    factor: Vec<f64>,
+    mem: MemBuffer,
+    /// The separator block `L_Sh` of the factor (lower triangular).
+    l_s: Mat<f64>,
+}
+
+/// The factorisation of K in two halves and a separator.
+pub struct Halves {
+    /// First reduced DOF of the separator; it runs to the end.
+    separator: usize,
+    size: usize,
+    halves: [Half; 2],
+    /// Lower entries of `K_SS`: (row, column) in S and the value slot in K.
+    separator_entries: Vec<(usize, usize, usize)>,
+    /// Cholesky factor of the separator's Schur complement Σ (lower).
+    schur: Mat<f64>,
+}
+
+impl Half {
+    /// `K_h` of the reduced DOF `start..start + len` and `separator..size`
+    /// from the stored triangle `(col_ptr, row_idx)` of K.
+    fn new(
+        start: usize,
+        len: usize,
+        separator: usize,
+        size: usize,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+    ) -> Result<Self, String> {
+        let local = |g: usize| {
+            if (start..start + len).contains(&g) {
+                Some(g - start)
+            } else if g >= separator {
+                Some(len + g - separator)
+            } else {
+                None
+            }
+        };
+        let m = size - separator;
+        let n = len + m;
+        // (column, row, slot) of the lower triangle; the numbering is
+        // monotone, so each stored entry stays on the side it was.
+        let mut entries = Vec::new();
+        for col in 0..size {
+            let Some(c) = local(col) else { continue };
+            for slot in col_ptr[col]..col_ptr[col + 1] {
+                if let Some(r) = local(row_idx[slot]) {
+                    entries.push((c.min(r), c.max(r), slot));
+                }
+            }
+        }
+        entries.sort_unstable();
+        let mut col_ptr = vec![0usize; n + 1];
+        for &(c, _, _) in &entries {
+            col_ptr[c + 1] += 1;
+        }
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let row_idx: Vec<usize> = entries.iter().map(|e| e.1).collect();
+        let from: Vec<usize> = entries.iter().map(|e| e.2).collect();
+        // The analysis reads the upper triangle (the transpose).
+        let mut upper: Vec<(usize, usize)> = entries.iter().map(|e| (e.1, e.0)).collect();
+        upper.sort_unstable();
+        let mut upper_ptr = vec![0usize; n + 1];
+        for &(c, _) in &upper {
+            upper_ptr[c + 1] += 1;
+        }
+        for c in 0..n {
+            upper_ptr[c + 1] += upper_ptr[c];
+        }
+        let upper_rows: Vec<usize> = upper.iter().map(|e| e.1).collect();
+        let pattern = SymbolicSparseColMatRef::new_checked(n, n, &upper_ptr, None, &upper_rows);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
+        )
+        .map_err(|e| format!("{e:?}"))?;
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let mem = MemBuffer::try_new(req).map_err(|e| format!("{e:?}"))?;
+        Ok(Self {
+            start,
+            len,
+            values: vec![0.0; from.len()],
+            factor: vec![0.0; symbolic.len_val()],
+            col_ptr,
+            row_idx,
+            from,
+            symbolic,
+            mem,
+            l_s: Mat::zeros(m, m),
+        })
+    }
+
+    fn supernodal(&self) -> SupernodalLltRef<'_, usize, f64> {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => SupernodalLltRef::new(s, &self.factor),
+            SymbolicCholeskyRaw::Simplicial(_) => unreachable!("forced supernodal"),
+        }
+    }
+
+    /// Factorises `K_h` from the values of K and reads `L_Sh`; the error
+    /// names the local pivot.
+    fn factorize(&mut self, values: &[f64]) -> Result<(), usize> {
+        for (v, &k) in self.values.iter_mut().zip(&self.from) {
+            *v = values[k];
+        }
+        let n = self.col_ptr.len() - 1;
+        let pattern =
+            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        self.symbolic
+            .factorize_numeric_llt(
+                &mut self.factor,
+                SparseColMatRef::new(pattern, &self.values),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.mem),
+                Default::default(),
+            )
+            .map_err(|LltError::NonPositivePivot { index }| index)?;
+        let len = self.len;
+        let mut l_s = Mat::zeros(n - len, n - len);
+        let llt = self.supernodal();
+        for s in 0..llt.symbolic().n_supernodes() {
+            let node = llt.supernode(s);
+            let (first, block) = (node.start(), node.val());
+            let width = block.ncols();
+            if first + width <= len {
+                continue;
+            }
+            for j in 0..width {
+                let col = first + j;
+                if col < len {
+                    continue;
+                }
+                for i in j..width {
+                    l_s[(first + i - len, col - len)] = block[(i, j)];
+                }
+                for (p, &row) in node.pattern().iter().enumerate() {
+                    l_s[(row - len, col - len)] = block[(width + p, j)];
+                }
+            }
+        }
+        self.l_s = l_s;
+        Ok(())
+    }
+
+    /// Forward substitution of the half's part of `x`: returns `[y_h; s_h]`
+    /// and `K_Sh K_hh⁻¹ f_h = -L_Sh s_h`.
+    fn forward(&mut self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let m = self.l_s.nrows();
+        let mut w = vec![0.0; self.len + m];
+        w[..self.len].copy_from_slice(&x[self.start..self.start + self.len]);
+        let n = w.len();
+        let mut mem = std::mem::replace(&mut self.mem, MemBuffer::new(StackReq::EMPTY));
+        self.supernodal().l_solve_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut w, n, 1),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        self.mem = mem;
+        let mut g = vec![0.0; m];
+        for j in 0..m {
+            let s = w[self.len + j];
+            for (i, gi) in g.iter_mut().enumerate().skip(j) {
+                *gi -= self.l_s[(i, j)] * s;
+            }
+        }
+        (w, g)
+    }
+
+    /// Back substitution of `[y_h; L_Shᵀ x_S]`: returns `x_h`.
+    fn backward(&mut self, mut w: Vec<f64>, x_s: &[f64]) -> Vec<f64> {
+        let m = self.l_s.nrows();
+        for j in 0..m {
+            w[self.len + j] = (j..m).map(|i| self.l_s[(i, j)] * x_s[i]).sum();
+        }
+        let n = w.len();
+        let mut mem = std::mem::replace(&mut self.mem, MemBuffer::new(StackReq::EMPTY));
+        self.supernodal().l_transpose_solve_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut w, n, 1),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        self.mem = mem;
+        w.truncate(self.len);
+        w
+    }
+
+    fn flops(&self) -> f64 {
+        super::quasi_static::factor_flops(&self.symbolic)
+    }
+}
+
+impl Halves {
+    /// The factorisation of the K of size `size` whose stored triangle is
+    /// `(col_ptr, row_idx)`, with halves of `lens[0]` and `lens[1]` reduced
+    /// DOF followed by the separator.
+    pub fn new(
+        lens: [usize; 2],
+        size: usize,
+        col_ptr: &[usize],
+        row_idx: &[usize],
+    ) -> Result<Self, String> {
+        let separator = lens[0] + lens[1];
+        let halves = [
+            Half::new(0, lens[0], separator, size, col_ptr, row_idx)?,
+            Half::new(lens[0], lens[1], separator, size, col_ptr, row_idx)?,
+        ];
+        let mut separator_entries = Vec::new();
+        for col in separator..size {
+            for slot in col_ptr[col]..col_ptr[col + 1] {
+                let row = row_idx[slot];
+                if row >= separator {
+                    let (r, c) = (row.max(col), row.min(col));
+                    separator_entries.push((r - separator, c - separator, slot));
+                }
+            }
+        }
+        let m = size - separator;
+        Ok(Self {
+            separator,
+            size,
+            halves,
+            separator_entries,
+            schur: Mat::zeros(m, m),
+        })
+    }
+
+    /// Reduced DOF in the separator.
+    pub fn separator_len(&self) -> usize {
+        self.size - self.separator
+    }
+
+    /// Factorises K from its stored values (the halves in parallel).
+    pub fn factorize(&mut self, values: &[f64]) -> Result<(), NotPositive> {
+        let [a, b] = &mut self.halves;
+        let (ra, rb) = rayon::join(|| a.factorize(values), || b.factorize(values));
+        let global = |h: &Half, local: usize| {
+            if local < h.len {
+                h.start + local
+            } else {
+                self.separator + local - h.len
+            }
+        };
+        ra.map_err(|p| NotPositive(global(&self.halves[0], p)))?;
+        rb.map_err(|p| NotPositive(global(&self.halves[1], p)))?;
+        let m = self.separator_len();
+        // Σ = L_S1 L_S1ᵀ + L_S2 L_S2ᵀ - K_SS (lower triangle).
+        let mut sigma = Mat::<f64>::zeros(m, m);
+        for &(r, c, slot) in &self.separator_entries {
+            sigma[(r, c)] -= values[slot];
+        }
+        for h in &self.halves {
+            faer::linalg::matmul::triangular::matmul(
+                sigma.as_mut(),
+                faer::linalg::matmul::triangular::BlockStructure::TriangularLower,
+                faer::Accum::Add,
+                h.l_s.as_ref(),
+                faer::linalg::matmul::triangular::BlockStructure::TriangularLower,
+                h.l_s.transpose(),
+                faer::linalg::matmul::triangular::BlockStructure::TriangularUpper,
+                1.0,
+                Par::Seq,
+            );
+        }
+        let mut mem = MemBuffer::new(
+            faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+                m,
+                Par::Seq,
+                Default::default(),
+            ),
+        );
+        faer::linalg::cholesky::llt::factor::cholesky_in_place(
+            sigma.as_mut(),
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|LltError::NonPositivePivot { index }| NotPositive(self.separator + index))?;
+        self.schur = sigma;
+        Ok(())
+    }
+
+    /// Solves `K x = f` in place (`x` holds f on entry).
+    pub fn solve_in_place(&mut self, x: &mut [f64]) {
+        let [a, b] = &mut self.halves;
+        let ((wa, ga), (wb, gb)) = rayon::join(|| a.forward(x), || b.forward(x));
+        let m = self.separator_len();
+        let mut x_s: Vec<f64> = (0..m)
+            .map(|i| x[self.separator + i] - ga[i] - gb[i])
+            .collect();
+        let l = self.schur.as_ref();
+        // Σ = L Lᵀ: forward, then backward.
+        for j in 0..m {
+            x_s[j] /= l[(j, j)];
+            let v = x_s[j];
+            for i in j + 1..m {
+                x_s[i] -= l[(i, j)] * v;
+            }
+        }
+        for j in (0..m).rev() {
+            let s: f64 = (j + 1..m).map(|i| l[(i, j)] * x_s[i]).sum();
+            x_s[j] = (x_s[j] - s) / l[(j, j)];
+        }
+        let [a, b] = &mut self.halves;
+        let (xa, xb) = rayon::join(|| a.backward(wa, &x_s), || b.backward(wb, &x_s));
+        x[a.start..a.start + a.len].copy_from_slice(&xa);
+        x[b.start..b.start + b.len].copy_from_slice(&xb);
+        x[self.separator..].copy_from_slice(&x_s);
+    }
+
+    /// Flops of one factorisation (the halves' sparse factors and the
+    /// separator's dense one).
+    pub fn flops(&self) -> f64 {
+        let m = self.separator_len() as f64;
+        self.halves.iter().map(Half::flops).sum::<f64>() + m * m * m / 3.0
+    }
+
+    /// Entries of the two halves' factors.
+    pub fn nnz(&self) -> usize {
+        self.halves.iter().map(|h| h.factor.len()).sum()
+    }
+}
