@@ -51,7 +51,7 @@ fn steps(c: &mut Criterion) {
                 pool.install(|| {
                     for _ in 0..100 {
                         d.step(&model.lattice, &model.law, tracker.factors());
-                        tracker.update(&model, &mut state, &d, true);
+                        tracker.update(&model, &mut state, &d, true, false);
                     }
                 })
             })
@@ -69,5 +69,11 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steps);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotting needs system fonts this project does
+    // not assume (it panics without them once a baseline exists).
+    config = Criterion::default().without_plots();
+    targets = steps
+}
 criterion_main!(benches);

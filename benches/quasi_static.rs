@@ -77,5 +77,11 @@ fn crack_growth(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kernels, runs, crack_growth);
+criterion_group! {
+    name = benches;
+    // No plots: criterion's plotting needs system fonts this project does
+    // not assume (it panics without them once a baseline exists).
+    config = Criterion::default().without_plots();
+    targets = kernels, runs, crack_growth
+}
 criterion_main!(benches);

@@ -79,7 +79,33 @@ fn main() {
         }
         let t_eq = t.elapsed();
         std::hint::black_box(sum);
+        // The steps' kernel: ε̄⁺ of the pairs alone, then the contact means.
+        let mut eq = Vec::new();
+        let t = Instant::now();
+        for _ in 0..200 {
+            demfat::pairs::peak_equivalent_strains_into(&model.lattice, &model.pair_geometry, model.elastic, model.thickness, &state.damage, &state.broken, &d.field, &mut eq);
+        }
+        let t_lean = t.elapsed();
+        let t = Instant::now();
+        let mut sum = 0.0;
+        for _ in 0..200 {
+            for c in 0..factors.len() {
+                sum += demfat::pairs::mean_over_pairs(&model.lattice, demfat::ids::ContactId::from_usize(c), |p| (eq[p] >= 0.0).then_some(eq[p]));
+            }
+        }
+        let t_means = t.elapsed();
+        std::hint::black_box(sum);
+        let t = Instant::now();
+        let mut sum = 0.0;
+        for k in 0..200 {
+            for c in 0..factors.len() {
+                sum += model.l2r.damage(1e-3 * (1.0 + (c + k) as f64 * 1e-6));
+            }
+        }
+        let t_pow = t.elapsed();
+        std::hint::black_box(sum);
         let per = |x: Duration| x.as_secs_f64() / 200.0 * 1e6;
+        println!("steps' kernel: pair ε̄⁺ alone {:.0} µs, contact means {:.0} µs; D(Y) of every contact {:.0} µs", per(t_lean), per(t_means), per(t_pow));
         println!("of the pairs, the equivalent strains alone: {:.0} µs", per(t_eq));
         println!("per step, 1 thread: motion {:.0} µs, pairs {:.0} µs, contact averages {:.0} µs, Y and D {:.0} µs", per(t_motion), per(t_pairs), per(t_avg), per(t_y));
         std::hint::black_box(&dmg);

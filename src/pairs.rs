@@ -121,49 +121,20 @@ impl PairField {
         self.damage.resize(np, 0.0);
         self.exists.resize(np, false);
         self.equivalent.resize(np, [0.0; 2]);
-        let d = lattice.diameter;
-        let bulk = elastic.young / (1.0 - elastic.poisson);
-        let area = d * thickness;
-        const CHUNK: usize = 2048;
         self.strain
-            .par_chunks_mut(CHUNK)
-            .zip(self.stress.par_chunks_mut(CHUNK))
-            .zip(self.damage.par_chunks_mut(CHUNK))
-            .zip(self.exists.par_chunks_mut(CHUNK))
-            .zip(self.equivalent.par_chunks_mut(CHUNK))
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.stress.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.damage.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.exists.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.equivalent.par_chunks_mut(PAIR_CHUNK))
             .enumerate()
             .for_each(
                 |(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
                     for l in 0..strain_out.len() {
-                        let p = k * CHUNK + l;
+                        let p = k * PAIR_CHUNK + l;
                         let pair = &lattice.pairs.contacts[p];
-                        let mut du = [[0.0; 2]; 2];
-                        let mut force = [0.0; 2];
-                        let normals = geometry.normals[p];
-                        for (b, c) in pair.iter().enumerate() {
-                            let c = c.idx();
-                            let (nx, ny) = (normals[2 * b], normals[2 * b + 1]);
-                            let (n, t) = ([nx, ny], [-ny, nx]);
-                            du[b] = [
-                                field.dn[c] * n[0] + field.dt[c] * t[0],
-                                field.dn[c] * n[1] + field.dt[c] * t[1],
-                            ];
-                            let s = geometry.apex_sign[p][b];
-                            force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
-                            force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
-                        }
-                        // G = [du1 du2] inv, strain = sym(G).
-                        let inv = geometry.inv[p];
-                        let g =
-                            |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
-                        let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
-                        let n = geometry.cut_normal[p];
-                        let t = [-n[1], n[0]];
-                        let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
-                        let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
-                        let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
-                        let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
-                        let stress = Sym2::from_frame(n, t, s_nn, s_tt, s_nt);
+                        let (strain, stress, d_pair) =
+                            pair_state(lattice, geometry, elastic, thickness, damage, field, p);
                         let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
                         strain_out[l] = strain;
                         stress_out[l] = stress;
@@ -186,6 +157,107 @@ impl PairField {
     }
 }
 
+/// Pairs per parallel work item.
+const PAIR_CHUNK: usize = 2048;
+
+/// Strain, stress (Pa) and mean damage of pair `p` for the contact field
+/// `field` (eqs. 7-10): the one formula of the pair stresses.
+#[inline]
+fn pair_state(
+    lattice: &Lattice,
+    geometry: &PairGeometry,
+    elastic: Elastic,
+    thickness: f64,
+    damage: &[f64],
+    field: &ContactField,
+    p: usize,
+) -> (Sym2, Sym2, f64) {
+    let pair = &lattice.pairs.contacts[p];
+    let area = lattice.diameter * thickness;
+    let mut du = [[0.0; 2]; 2];
+    let mut force = [0.0; 2];
+    let normals = geometry.normals[p];
+    for (b, c) in pair.iter().enumerate() {
+        let c = c.idx();
+        let (nx, ny) = (normals[2 * b], normals[2 * b + 1]);
+        let (n, t) = ([nx, ny], [-ny, nx]);
+        du[b] = [
+            field.dn[c] * n[0] + field.dt[c] * t[0],
+            field.dn[c] * n[1] + field.dt[c] * t[1],
+        ];
+        let s = geometry.apex_sign[p][b];
+        force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
+        force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
+    }
+    // G = [du1 du2] inv, strain = sym(G).
+    let inv = geometry.inv[p];
+    let g = |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
+    let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
+    let n = geometry.cut_normal[p];
+    let t = [-n[1], n[0]];
+    let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
+    let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
+    let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
+    let bulk = elastic.young / (1.0 - elastic.poisson);
+    let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
+    (strain, Sym2::from_frame(n, t, s_nn, s_tt, s_nt), d_pair)
+}
+
+/// `ε̄⁺` of every pair into `out`, in parallel over pairs, -1 where the pair
+/// does not exist: what the explicit steps need of [`PairField::evaluate`]
+/// (the same values, bit for bit), without storing strains and stresses.
+#[allow(clippy::too_many_arguments)]
+pub fn peak_equivalent_strains_into(
+    lattice: &Lattice,
+    geometry: &PairGeometry,
+    elastic: Elastic,
+    thickness: f64,
+    damage: &[f64],
+    broken: &[bool],
+    field: &ContactField,
+    out: &mut Vec<f64>,
+) {
+    use rayon::prelude::*;
+    out.resize(lattice.pairs.len(), 0.0);
+    out.par_chunks_mut(PAIR_CHUNK)
+        .enumerate()
+        .for_each(|(k, chunk)| {
+            for (l, e) in chunk.iter_mut().enumerate() {
+                let p = k * PAIR_CHUNK + l;
+                let pair = &lattice.pairs.contacts[p];
+                *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
+                    -1.0
+                } else {
+                    let (_, stress, d_pair) =
+                        pair_state(lattice, geometry, elastic, thickness, damage, field, p);
+                    equivalent_plus(&stress, d_pair, elastic.young)
+                };
+            }
+        });
+}
+
+/// Mean of `value(p)` over the pairs `p` of contact `c` where it is `Some`
+/// (0 when there is none): the average of pair strains on a contact.
+#[inline]
+pub fn mean_over_pairs(
+    lattice: &Lattice,
+    c: ContactId,
+    value: impl Fn(usize) -> Option<f64>,
+) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for p in lattice.pairs_of(c) {
+        if let Some(v) = value(p.idx()) {
+            sum += v;
+            n += 1;
+        }
+    }
+    if n > 0 {
+        sum / n as f64
+    } else {
+        0.0
+    }
+}
+
 /// Equivalent strains of a pair (eq. 11) with stress `stress` and damage
 /// `d_pair` at the peak (`ε̄⁺`, from the positive principal stresses) and at
 /// the opposite load (`ε̄⁻`, from the positive parts of the negated principal
@@ -194,11 +266,24 @@ impl PairField {
 pub fn equivalent_strains(stress: &Sym2, d_pair: f64, young: f64) -> [f64; 2] {
     let (first, second) = stress.principal_values();
     let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
-    let positive = |a: f64, b: f64| (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt();
     [
-        positive(first, second) / modulus,
-        positive(-second, -first) / modulus,
+        positive_norm(first, second) / modulus,
+        positive_norm(-second, -first) / modulus,
     ]
+}
+
+/// `ε̄⁺` alone, the first of [`equivalent_strains`] (the same bits).
+#[inline]
+pub fn equivalent_plus(stress: &Sym2, d_pair: f64, young: f64) -> f64 {
+    let (first, second) = stress.principal_values();
+    let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
+    positive_norm(first, second) / modulus
+}
+
+/// `sqrt(<a>+² + <b>+²)`.
+#[inline]
+fn positive_norm(a: f64, b: f64) -> f64 {
+    (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt()
 }
 
 /// Smallest `1 - D` used to divide by in the equivalent strain, so that a
@@ -236,20 +321,10 @@ impl ContactStrains {
             .enumerate()
             .with_min_len(1024)
             .for_each(|(c, (plus, minus))| {
-                let (mut sp, mut sm, mut n) = (0.0, 0.0, 0usize);
-                for p in lattice.pairs_of(ContactId::from_usize(c)) {
-                    if pairs.exists[p.idx()] {
-                        let [a, b] = pairs.equivalent[p.idx()];
-                        sp += a;
-                        sm += b;
-                        n += 1;
-                    }
-                }
-                (*plus, *minus) = if n > 0 {
-                    (sp / n as f64, sm / n as f64)
-                } else {
-                    (0.0, 0.0)
-                };
+                let c = ContactId::from_usize(c);
+                let exists = |p: usize| pairs.exists[p];
+                *plus = mean_over_pairs(lattice, c, |p| exists(p).then(|| pairs.equivalent[p][0]));
+                *minus = mean_over_pairs(lattice, c, |p| exists(p).then(|| pairs.equivalent[p][1]));
             });
     }
 }

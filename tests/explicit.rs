@@ -333,3 +333,68 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
         assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
     }
 }
+
+#[test]
+fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
+    // Between peaks the damage is grown from ε̄⁺ alone (no stored pair
+    // stresses); at the peaks from the full pair field. Both must give the
+    // same Y, D and stiffness factors, bit for bit, also with broken
+    // contacts (pairs that do not exist) and damaged ones.
+    let case = bundled("explicit_cracked_plate.toml");
+    let model = Model::from_case(&case).unwrap();
+    let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    let mut state = model.initial_state();
+    for c in 0..state.y.len() {
+        state.set_y(&model.l2r, c, 1e-3 * ((c * 29 % 97) as f64 / 97.0));
+    }
+    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega: std::f64::consts::TAU * 500.0,
+    };
+    let damping = Damping {
+        normal: 0.01,
+        tangential: 0.01,
+    };
+    let dt = 0.8 * demfat::explicit::critical_step(&model, 2400.0);
+    let mut d = Dynamics::new(
+        &model.lattice,
+        qs.dofs(),
+        &peak.u,
+        2400.0,
+        model.thickness,
+        load,
+        damping,
+        dt,
+    );
+    let (mut full_state, mut lean_state) = (state.clone(), state.clone());
+    let mut full = demfat::explicit::DamageTracker::new(&state);
+    let mut lean = full.clone();
+    let factors = full.factors().to_vec();
+    d.field
+        .evaluate_into(&model.lattice, &model.law, &factors, &d.u, None);
+    full.update(&model, &mut full_state, &d, false, true);
+    lean.update(&model, &mut lean_state, &d, false, false);
+    assert!(
+        state.broken.iter().any(|b| *b),
+        "the crack's contacts are broken"
+    );
+    let mut grew = 0;
+    for _ in 0..200 {
+        d.step(&model.lattice, &model.law, full.factors());
+        full.update(&model, &mut full_state, &d, true, true);
+        lean.update(&model, &mut lean_state, &d, true, false);
+        for (what, a, b) in [
+            ("Y", &full_state.y, &lean_state.y),
+            ("D", &full_state.damage, &lean_state.damage),
+            ("1 - D", &full.factors().to_vec(), &lean.factors().to_vec()),
+        ] {
+            if let Some(c) = (0..a.len()).find(|&c| a[c].to_bits() != b[c].to_bits()) {
+                panic!("{what} of contact {c}: {} (full) vs {} (steps)", a[c], b[c]);
+            }
+        }
+        grew += (full_state.y != state.y) as usize;
+    }
+    assert!(grew > 100, "the damage grew in only {grew} of 200 steps");
+}

@@ -22,8 +22,9 @@ use crate::cycle::{
     StopReason,
 };
 use crate::growth::{Growth, GrowthCheckpoint, Rupture};
+use crate::ids::ContactId;
 use crate::model::{Model, Peak};
-use crate::pairs::{ContactStrains, PairField};
+use crate::pairs::{mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField};
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
 use crate::state::{DamageState, RESIDUAL_STIFFNESS};
 use integrator::{Damping, Dynamics, LoadHistory, MotionState};
@@ -102,6 +103,9 @@ pub struct DamageTracker {
     previous: Vec<f64>,
     /// Stiffness factor `1 - D` the steps use (0 broken, ≥ RESIDUAL_STIFFNESS intact).
     factors: Vec<f64>,
+    /// Scratch: `ε̄⁺` of every pair at the last evaluation between peaks.
+    #[serde(skip)]
+    pair_plus: Vec<f64>,
 }
 
 impl DamageTracker {
@@ -113,6 +117,7 @@ impl DamageTracker {
             strains: ContactStrains::default(),
             previous: vec![0.0; state.y.len()],
             factors: state.stiffness_factors(),
+            pair_plus: Vec::new(),
         }
     }
 
@@ -123,48 +128,65 @@ impl DamageTracker {
 
     /// Evaluates the pair strains of the current field and adds the Y of
     /// every rise of ε̄ since the previous evaluation (`grow = false`: only
-    /// records ε̄).
+    /// records ε̄). With `full`, the pair strains and stresses and the
+    /// contacts' equivalent strains are stored for the history row (at the
+    /// peaks); otherwise only `ε̄⁺` is computed (the same values).
     pub fn update(
         &mut self,
         model: &Model,
         state: &mut DamageState,
         dynamics: &Dynamics,
         grow: bool,
+        full: bool,
     ) {
-        self.pairs.evaluate_into(
-            &model.lattice,
-            &model.pair_geometry,
-            model.elastic,
-            model.thickness,
-            &state.damage,
-            &state.broken,
-            &dynamics.field,
-        );
-        self.strains.average_into(&model.lattice, &self.pairs);
-        let l2r = &model.l2r;
-        let plus = &self.strains.plus;
-        state
-            .y
-            .par_iter_mut()
-            .zip(state.damage.par_iter_mut())
-            .zip(self.previous.par_iter_mut())
-            .zip(self.factors.par_iter_mut())
-            .zip(state.broken.par_iter())
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(c, ((((y, d), prev), factor), broken))| {
-                let e = l2r.strain_power(plus[c]);
-                if grow && !*broken && *d < 1.0 && e > *prev {
-                    *y += l2r.rise_of_powers(*prev, e);
-                    *d = l2r.damage(*y);
-                }
-                *prev = e;
-                *factor = if *broken {
-                    0.0
-                } else {
-                    (1.0 - *d).max(RESIDUAL_STIFFNESS)
-                };
-            });
+        let lattice = &model.lattice;
+        if full {
+            self.pairs.evaluate_into(
+                lattice,
+                &model.pair_geometry,
+                model.elastic,
+                model.thickness,
+                &state.damage,
+                &state.broken,
+                &dynamics.field,
+            );
+            self.strains.average_into(lattice, &self.pairs);
+            let plus = &self.strains.plus;
+            grow_damage(
+                model,
+                state,
+                &mut self.previous,
+                &mut self.factors,
+                grow,
+                |c| plus[c],
+            );
+        } else {
+            let mut pair_plus = std::mem::take(&mut self.pair_plus);
+            peak_equivalent_strains_into(
+                lattice,
+                &model.pair_geometry,
+                model.elastic,
+                model.thickness,
+                &state.damage,
+                &state.broken,
+                &dynamics.field,
+                &mut pair_plus,
+            );
+            let e = &pair_plus;
+            grow_damage(
+                model,
+                state,
+                &mut self.previous,
+                &mut self.factors,
+                grow,
+                |c| {
+                    mean_over_pairs(lattice, ContactId::from_usize(c), |p| {
+                        (e[p] >= 0.0).then_some(e[p])
+                    })
+                },
+            );
+            self.pair_plus = pair_plus;
+        }
     }
 
     /// The peak of the history row: the motion's field and these pairs
@@ -184,6 +206,42 @@ impl DamageTracker {
     fn refresh_factors(&mut self, state: &DamageState) {
         self.factors = state.stiffness_factors();
     }
+}
+
+/// Adds the Y of the rise of `ε̄⁺ = plus(c)` of every contact since the
+/// previous evaluation, whose `ε̄^(β+1)` is `previous` (`grow = false`: only
+/// records it), and sets the stiffness factors `1 - D`.
+fn grow_damage(
+    model: &Model,
+    state: &mut DamageState,
+    previous: &mut [f64],
+    factors: &mut [f64],
+    grow: bool,
+    plus: impl Fn(usize) -> f64 + Sync,
+) {
+    let l2r = &model.l2r;
+    state
+        .y
+        .par_iter_mut()
+        .zip(state.damage.par_iter_mut())
+        .zip(previous.par_iter_mut())
+        .zip(factors.par_iter_mut())
+        .zip(state.broken.par_iter())
+        .enumerate()
+        .with_min_len(1024)
+        .for_each(|(c, ((((y, d), prev), factor), broken))| {
+            let e = l2r.strain_power(plus(c));
+            if grow && !*broken && *d < 1.0 && e > *prev {
+                *y += l2r.rise_of_powers(*prev, e);
+                *d = l2r.damage(*y);
+            }
+            *prev = e;
+            *factor = if *broken {
+                0.0
+            } else {
+                (1.0 - *d).max(RESIDUAL_STIFFNESS)
+            };
+        });
 }
 
 /// Runs the cycles of `model` explicitly from the undamaged state.
@@ -271,7 +329,7 @@ fn run_in_pool(
         &dynamics.u,
         None,
     );
-    tracker.update(model, &mut state, &dynamics, false);
+    tracker.update(model, &mut state, &dynamics, false, true);
     let mut growth = model.paris.map(|p| Growth::new(p, nc));
     if let Some(g) = growth.as_mut() {
         g.accumulate(&state, &reference.field, &reference.pairs);
@@ -372,10 +430,9 @@ fn run_in_pool(
                 break 'cycles StopReason::Interrupted;
             }
             dynamics.step(&model.lattice, &model.law, &tracker.factors);
-            if dynamics.steps.is_multiple_of(settings.damage_interval)
-                || dynamics.steps == peak_step
-            {
-                tracker.update(model, &mut state, &dynamics, true);
+            let at_peak = dynamics.steps == peak_step;
+            if at_peak || dynamics.steps.is_multiple_of(settings.damage_interval) {
+                tracker.update(model, &mut state, &dynamics, true, at_peak);
             }
         }
         let response = match control {
