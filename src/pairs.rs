@@ -24,12 +24,13 @@ pub struct PairGeometry {
     inv: Vec<[[f64; 2]; 2]>,
     /// Unit normal of the cut, pointing to the apex.
     cut_normal: Vec<[f64; 2]>,
-    /// +1 when the apex is the contact's `i` (the force on the apex is
-    /// `N n + T t`), -1 when it is `j`.
-    apex_sign: Vec<[f64; 2]>,
-    /// The two contacts' unit normals `(n1x, n1y, n2x, n2y)`, stored with
-    /// the pair so that the per-step kernel reads them in order.
+    /// The two contacts' unit normals `(n1x, n1y, n2x, n2y)`.
     normals: Vec<[f64; 4]>,
+    /// The pair's stress and strain trace as linear forms of its contacts'
+    /// values, folded from the rows above once per lattice:
+    /// `σ_nn·A = -w[0]·(N1, T1, N2, T2)`, `σ_nt·A = -w[1]·(N1, T1, N2, T2)`
+    /// (A = d t the cut's area) and `tr ε = w[2]·(dn1, dt1, dn2, dt2)`.
+    weights: Vec<[[f64; 4]; 3]>,
 }
 
 impl PairGeometry {
@@ -42,8 +43,8 @@ impl PairGeometry {
         let mut out = Self {
             inv: Vec::with_capacity(pairs.len()),
             cut_normal: Vec::with_capacity(pairs.len()),
-            apex_sign: Vec::with_capacity(pairs.len()),
             normals: Vec::with_capacity(pairs.len()),
+            weights: Vec::with_capacity(pairs.len()),
         };
         for (k, [c1, c2]) in pairs.apex.iter().zip(&pairs.contacts) {
             let (n1, n2) = (cs.normal(*c1), cs.normal(*c2));
@@ -63,7 +64,23 @@ impl PairGeometry {
             }
             out.cut_normal.push(n);
             let sign = |c: ContactId| if cs.i[c.idx()] == *k { 1.0 } else { -1.0 };
-            out.apex_sign.push([sign(*c1), sign(*c2)]);
+            let inv = out.inv[out.inv.len() - 1];
+            let cut_t = [-n[1], n[0]];
+            let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+            let mut w = [[0.0; 4]; 3];
+            for (b, (c, nb)) in [(*c1, n1), (*c2, n2)].into_iter().enumerate() {
+                // Contact b's force on the apex is sign (N n_b + T t_b), the
+                // sign +1 when the apex is the contact's i, -1 when it is j;
+                // its Δu is dn n_b + dt t_b, entering tr G through row b of inv.
+                let tb = [-nb[1], nb[0]];
+                w[0][2 * b] = sign(c) * dot(nb, n);
+                w[0][2 * b + 1] = sign(c) * dot(tb, n);
+                w[1][2 * b] = sign(c) * dot(nb, cut_t);
+                w[1][2 * b + 1] = sign(c) * dot(tb, cut_t);
+                w[2][2 * b] = dot(nb, inv[b]);
+                w[2][2 * b + 1] = dot(tb, inv[b]);
+            }
+            out.weights.push(w);
         }
         out
     }
@@ -133,15 +150,17 @@ impl PairField {
                     for l in 0..strain_out.len() {
                         let p = k * PAIR_CHUNK + l;
                         let pair = &lattice.pairs.contacts[p];
-                        let (strain, stress, d_pair) =
-                            pair_state(lattice, geometry, elastic, thickness, damage, field, p);
+                        let (local, d_pair) =
+                            pair_stress(lattice, geometry, elastic, thickness, damage, field, p);
                         let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
-                        strain_out[l] = strain;
-                        stress_out[l] = stress;
+                        let n = geometry.cut_normal[p];
+                        let t = [-n[1], n[0]];
+                        strain_out[l] = pair_strain(lattice, geometry, field, p);
+                        stress_out[l] = Sym2::from_frame(n, t, local.xx, local.yy, local.xy);
                         damage_out[l] = d_pair;
                         exists_out[l] = exists;
                         eq_out[l] = if exists {
-                            equivalent_strains(&stress, d_pair, elastic.young)
+                            equivalent_strains(&local, d_pair, elastic.young)
                         } else {
                             [0.0; 2]
                         };
@@ -160,10 +179,11 @@ impl PairField {
 /// Pairs per parallel work item.
 const PAIR_CHUNK: usize = 2048;
 
-/// Strain, stress (Pa) and mean damage of pair `p` for the contact field
+/// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
+/// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
 /// `field` (eqs. 7-10): the one formula of the pair stresses.
 #[inline]
-fn pair_state(
+fn pair_stress(
     lattice: &Lattice,
     geometry: &PairGeometry,
     elastic: Elastic,
@@ -171,36 +191,43 @@ fn pair_state(
     damage: &[f64],
     field: &ContactField,
     p: usize,
-) -> (Sym2, Sym2, f64) {
+) -> (Sym2, f64) {
     let pair = &lattice.pairs.contacts[p];
+    let (c1, c2) = (pair[0].idx(), pair[1].idx());
+    let [wn, wt, wtr] = &geometry.weights[p];
+    let forces = [
+        field.normal[c1],
+        field.shear[c1],
+        field.normal[c2],
+        field.shear[c2],
+    ];
+    let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
+    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
     let area = lattice.diameter * thickness;
-    let mut du = [[0.0; 2]; 2];
-    let mut force = [0.0; 2];
+    let s_nn = -form(wn, &forces) / area;
+    let s_nt = -form(wt, &forces) / area;
+    let d_pair = 0.5 * (damage[c1] + damage[c2]);
+    let bulk = elastic.young / (1.0 - elastic.poisson);
+    let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
+    (Sym2::new(s_nn, s_tt, s_nt), d_pair)
+}
+
+/// Strain of pair `p`: `sym(G)` with `G = [Δu_1 Δu_2] inv`, the contacts'
+/// relative displacement vectors `Δu_b = dn n_b + dt t_b`.
+fn pair_strain(lattice: &Lattice, geometry: &PairGeometry, field: &ContactField, p: usize) -> Sym2 {
+    let pair = &lattice.pairs.contacts[p];
     let normals = geometry.normals[p];
-    for (b, c) in pair.iter().enumerate() {
-        let c = c.idx();
+    let du = [0, 1].map(|b| {
+        let c = pair[b].idx();
         let (nx, ny) = (normals[2 * b], normals[2 * b + 1]);
-        let (n, t) = ([nx, ny], [-ny, nx]);
-        du[b] = [
-            field.dn[c] * n[0] + field.dt[c] * t[0],
-            field.dn[c] * n[1] + field.dt[c] * t[1],
-        ];
-        let s = geometry.apex_sign[p][b];
-        force[0] += s * (field.normal[c] * n[0] + field.shear[c] * t[0]);
-        force[1] += s * (field.normal[c] * n[1] + field.shear[c] * t[1]);
-    }
-    // G = [du1 du2] inv, strain = sym(G).
+        [
+            field.dn[c] * nx - field.dt[c] * ny,
+            field.dn[c] * ny + field.dt[c] * nx,
+        ]
+    });
     let inv = geometry.inv[p];
     let g = |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
-    let strain = Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)));
-    let n = geometry.cut_normal[p];
-    let t = [-n[1], n[0]];
-    let s_nn = -(force[0] * n[0] + force[1] * n[1]) / area;
-    let s_nt = -(force[0] * t[0] + force[1] * t[1]) / area;
-    let d_pair = 0.5 * (damage[pair[0].idx()] + damage[pair[1].idx()]);
-    let bulk = elastic.young / (1.0 - elastic.poisson);
-    let s_tt = bulk * (1.0 - d_pair) * strain.trace() - s_nn;
-    (strain, Sym2::from_frame(n, t, s_nn, s_tt, s_nt), d_pair)
+    Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)))
 }
 
 /// `ε̄⁺` of every pair into `out`, in parallel over pairs, -1 where the pair
@@ -228,8 +255,8 @@ pub fn peak_equivalent_strains_into(
                 *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
                     -1.0
                 } else {
-                    let (_, stress, d_pair) =
-                        pair_state(lattice, geometry, elastic, thickness, damage, field, p);
+                    let (stress, d_pair) =
+                        pair_stress(lattice, geometry, elastic, thickness, damage, field, p);
                     equivalent_plus(&stress, d_pair, elastic.young)
                 };
             }
