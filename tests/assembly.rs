@@ -279,7 +279,7 @@ fn the_factorisation_in_two_halves_gives_the_whole_solution() {
 }
 
 #[test]
-fn a_singular_half_is_reported_at_its_dof() {
+fn a_singular_matrix_is_reported_by_both_factorisations() {
     // No stiffness at all: the first pivot is not positive, in either
     // factorisation.
     let (l, law, _, factors) = setup(Control::Strain);
