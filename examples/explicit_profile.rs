@@ -52,7 +52,7 @@ fn main() {
             d.step(&model.lattice, &model.law, &factors);
             t_motion += t.elapsed();
             let t = Instant::now();
-            pairs.evaluate_into(&model.lattice, &model.pair_geometry, model.elastic, model.thickness, &state.damage, &state.broken, &d.field);
+            pairs.evaluate_into(model.pair_inputs(&state, &d.field));
             t_pairs += t.elapsed();
             let t = Instant::now();
             strains.average_into(&model.lattice, &pairs);
@@ -83,7 +83,7 @@ fn main() {
         let mut eq = Vec::new();
         let t = Instant::now();
         for _ in 0..200 {
-            demfat::pairs::peak_equivalent_strains_into(&model.lattice, &model.pair_geometry, model.elastic, model.thickness, &state.damage, &state.broken, &d.field, &mut eq);
+            demfat::pairs::peak_equivalent_strains_into(model.pair_inputs(&state, &d.field), &mut eq);
         }
         let t_lean = t.elapsed();
         let t = Instant::now();

@@ -9,7 +9,7 @@ use crate::crack::CrackLine;
 use crate::damage::{L2r, LoadRatio};
 use crate::lattice::{Lattice, LatticeError};
 use crate::material::{Elastic, Springs};
-use crate::pairs::{ContactStrains, PairField, PairGeometry};
+use crate::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
 use crate::state::DamageState;
 
@@ -114,6 +114,23 @@ impl Model {
         self.crack.length(&self.lattice, &state.broken)
     }
 
+    /// The inputs of the pair stresses of `state` with the contact field `field`.
+    pub fn pair_inputs<'a>(
+        &'a self,
+        state: &'a DamageState,
+        field: &'a ContactField,
+    ) -> PairInputs<'a> {
+        PairInputs {
+            lattice: &self.lattice,
+            geometry: &self.pair_geometry,
+            elastic: self.elastic,
+            thickness: self.thickness,
+            damage: &state.damage,
+            broken: &state.broken,
+            field,
+        }
+    }
+
     /// Solves the peak for `state` and evaluates everything the damage law
     /// and the outputs need. When damage has left a mechanism (the matrix
     /// is singular), the solver gets ground springs of
@@ -133,15 +150,7 @@ impl Model {
             u => u?,
         };
         let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
-        let pairs = PairField::evaluate(
-            &self.lattice,
-            &self.pair_geometry,
-            self.elastic,
-            self.thickness,
-            &state.damage,
-            &state.broken,
-            &field,
-        );
+        let pairs = PairField::evaluate(self.pair_inputs(state, &field));
         let strains = ContactStrains::average(&self.lattice, &pairs);
         let rates = strains
             .plus

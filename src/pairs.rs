@@ -86,6 +86,25 @@ impl PairGeometry {
     }
 }
 
+/// What the pair strains and stresses are computed from.
+#[derive(Copy, Clone, Debug)]
+pub struct PairInputs<'a> {
+    /// The lattice.
+    pub lattice: &'a Lattice,
+    /// Its pair geometry.
+    pub geometry: &'a PairGeometry,
+    /// The undamaged constants (E0, ν).
+    pub elastic: Elastic,
+    /// Plate thickness, m.
+    pub thickness: f64,
+    /// D of every contact.
+    pub damage: &'a [f64],
+    /// Broken contacts.
+    pub broken: &'a [bool],
+    /// The contact field (displacements and forces).
+    pub field: &'a ContactField,
+}
+
 /// Strain and stress of every pair for one solved state.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct PairField {
@@ -104,33 +123,22 @@ pub struct PairField {
 
 impl PairField {
     /// Pair strains and stresses from the contact field of a solution.
-    /// `thickness` in m, `elastic` the undamaged constants (E0, ν).
-    pub fn evaluate(
-        lattice: &Lattice,
-        geometry: &PairGeometry,
-        elastic: Elastic,
-        thickness: f64,
-        damage: &[f64],
-        broken: &[bool],
-        field: &ContactField,
-    ) -> Self {
+    pub fn evaluate(inputs: PairInputs) -> Self {
         let mut out = Self::default();
-        out.evaluate_into(lattice, geometry, elastic, thickness, damage, broken, field);
+        out.evaluate_into(inputs);
         out
     }
 
     /// [`Self::evaluate`] into this field's buffers, in parallel over pairs.
-    #[allow(clippy::too_many_arguments)]
-    pub fn evaluate_into(
-        &mut self,
-        lattice: &Lattice,
-        geometry: &PairGeometry,
-        elastic: Elastic,
-        thickness: f64,
-        damage: &[f64],
-        broken: &[bool],
-        field: &ContactField,
-    ) {
+    pub fn evaluate_into(&mut self, inputs: PairInputs) {
+        let PairInputs {
+            lattice,
+            geometry,
+            elastic,
+            broken,
+            field,
+            ..
+        } = inputs;
         use rayon::prelude::*;
         let np = lattice.pairs.len();
         self.strain.resize(np, Sym2::default());
@@ -150,8 +158,7 @@ impl PairField {
                     for l in 0..strain_out.len() {
                         let p = k * PAIR_CHUNK + l;
                         let pair = &lattice.pairs.contacts[p];
-                        let (local, d_pair) =
-                            pair_stress(lattice, geometry, elastic, thickness, damage, field, p);
+                        let (local, d_pair) = pair_stress(&inputs, p);
                         let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
                         let n = geometry.cut_normal[p];
                         let t = [-n[1], n[0]];
@@ -183,15 +190,16 @@ const PAIR_CHUNK: usize = 2048;
 /// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
 /// `field` (eqs. 7-10): the one formula of the pair stresses.
 #[inline]
-fn pair_stress(
-    lattice: &Lattice,
-    geometry: &PairGeometry,
-    elastic: Elastic,
-    thickness: f64,
-    damage: &[f64],
-    field: &ContactField,
-    p: usize,
-) -> (Sym2, f64) {
+fn pair_stress(inputs: &PairInputs, p: usize) -> (Sym2, f64) {
+    let PairInputs {
+        lattice,
+        geometry,
+        elastic,
+        thickness,
+        damage,
+        field,
+        ..
+    } = *inputs;
     let pair = &lattice.pairs.contacts[p];
     let (c1, c2) = (pair[0].idx(), pair[1].idx());
     let [wn, wt, wtr] = &geometry.weights[p];
@@ -233,17 +241,13 @@ fn pair_strain(lattice: &Lattice, geometry: &PairGeometry, field: &ContactField,
 /// `ε̄⁺` of every pair into `out`, in parallel over pairs, -1 where the pair
 /// does not exist: what the explicit steps need of [`PairField::evaluate`]
 /// (the same values, bit for bit), without storing strains and stresses.
-#[allow(clippy::too_many_arguments)]
-pub fn peak_equivalent_strains_into(
-    lattice: &Lattice,
-    geometry: &PairGeometry,
-    elastic: Elastic,
-    thickness: f64,
-    damage: &[f64],
-    broken: &[bool],
-    field: &ContactField,
-    out: &mut Vec<f64>,
-) {
+pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
+    let PairInputs {
+        lattice,
+        elastic,
+        broken,
+        ..
+    } = inputs;
     use rayon::prelude::*;
     out.resize(lattice.pairs.len(), 0.0);
     out.par_chunks_mut(PAIR_CHUNK)
@@ -255,8 +259,7 @@ pub fn peak_equivalent_strains_into(
                 *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
                     -1.0
                 } else {
-                    let (stress, d_pair) =
-                        pair_stress(lattice, geometry, elastic, thickness, damage, field, p);
+                    let (stress, d_pair) = pair_stress(&inputs, p);
                     equivalent_plus(&stress, d_pair, elastic.young)
                 };
             }

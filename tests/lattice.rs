@@ -7,7 +7,7 @@ use demfat::contact::{ContactField, ContactLaw};
 use demfat::ids::ContactId;
 use demfat::lattice::{Lattice, PlateSpec};
 use demfat::material::{Elastic, Springs};
-use demfat::pairs::{ContactStrains, PairField, PairGeometry};
+use demfat::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
 use demfat::solver::quasi_static::QuasiStatic;
 use demfat::tensor::Sym2;
 
@@ -28,15 +28,15 @@ fn affine(l: &Lattice, strain: Sym2, spin: f64) -> Vec<f64> {
 fn pairs_of_field(l: &Lattice, law: &ContactLaw, elastic: Elastic, u: &[f64]) -> PairField {
     let n = l.contacts.len();
     let field = ContactField::evaluate(l, law, &vec![1.0; n], u);
-    PairField::evaluate(
-        l,
-        &PairGeometry::new(l),
+    PairField::evaluate(PairInputs {
+        lattice: l,
+        geometry: &PairGeometry::new(l),
         elastic,
-        l.diameter,
-        &vec![0.0; n],
-        &vec![false; n],
-        &field,
-    )
+        thickness: l.diameter,
+        damage: &vec![0.0; n],
+        broken: &vec![false; n],
+        field: &field,
+    })
 }
 
 fn article_plate() -> Lattice {

@@ -141,15 +141,8 @@ impl DamageTracker {
     ) {
         let lattice = &model.lattice;
         if full {
-            self.pairs.evaluate_into(
-                lattice,
-                &model.pair_geometry,
-                model.elastic,
-                model.thickness,
-                &state.damage,
-                &state.broken,
-                &dynamics.field,
-            );
+            self.pairs
+                .evaluate_into(model.pair_inputs(state, &dynamics.field));
             self.strains.average_into(lattice, &self.pairs);
             let plus = &self.strains.plus;
             grow_damage(
@@ -162,16 +155,7 @@ impl DamageTracker {
             );
         } else {
             let mut pair_plus = std::mem::take(&mut self.pair_plus);
-            peak_equivalent_strains_into(
-                lattice,
-                &model.pair_geometry,
-                model.elastic,
-                model.thickness,
-                &state.damage,
-                &state.broken,
-                &dynamics.field,
-                &mut pair_plus,
-            );
+            peak_equivalent_strains_into(model.pair_inputs(state, &dynamics.field), &mut pair_plus);
             let e = &pair_plus;
             grow_damage(
                 model,
