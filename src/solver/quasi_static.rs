@@ -385,16 +385,22 @@ impl QuasiStatic {
             Split::Auto if n < SPLIT_FROM_DOF => None,
             Split::Auto | Split::Halves => halves,
         };
-        let (side, factor) = if let Some(lens) = halves {
-            let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Lower);
-            let h = Halves::new(lens, n, &col_ptr, &row_idx).map_err(analysis)?;
-            (Side::Lower, Factor::Halves(Box::new(h)))
+        // The pattern the analysis read; rebuilt only when the numeric
+        // factorisation reads the other triangle.
+        let (side, factor, (col_ptr, row_idx)) = if let Some(lens) = halves {
+            let pattern = build_pattern(lattice, &dofs, Side::Lower);
+            let h = Halves::new(lens, n, &pattern.0, &pattern.1).map_err(analysis)?;
+            (Side::Lower, Factor::Halves(Box::new(h)), pattern)
         } else {
-            let (col_ptr, row_idx) = build_pattern(lattice, &dofs, Side::Upper);
-            let w = Whole::new(n, &col_ptr, &row_idx).map_err(analysis)?;
-            (w.side, Factor::Whole(Box::new(w)))
+            let pattern = build_pattern(lattice, &dofs, Side::Upper);
+            let w = Whole::new(n, &pattern.0, &pattern.1).map_err(analysis)?;
+            let side = w.side;
+            let pattern = match side {
+                Side::Upper => pattern,
+                Side::Lower => build_pattern(lattice, &dofs, Side::Lower),
+            };
+            (side, Factor::Whole(Box::new(w)), pattern)
         };
-        let (col_ptr, row_idx) = build_pattern(lattice, &dofs, side);
         let entry_slot = entry_slots(lattice, &dofs, &col_ptr, &row_idx, side);
         let nnz = row_idx.len();
         Ok(Self {
