@@ -39,6 +39,46 @@ fn main() {
     }
     let t_again = t.elapsed() / 2;
     let tm = solver.timings;
+    // Factorisation updates: a solve of the same K (it factorises), then
+    // solves with 1, 2, 4 and 8 contacts changed (the low-rank correction).
+    solver.set_reuse(Some(demfat::solver::quasi_static::Reuse::updates()));
+    let mut factors = state.stiffness_factors();
+    let t = Instant::now();
+    solver
+        .solve(&model.lattice, &model.law, &factors)
+        .expect("solve");
+    let t_factor = t.elapsed();
+    let mut t_updates = Vec::new();
+    for k in [1, 2, 4, 8] {
+        let before = solver.factorisations;
+        for c in 0..k {
+            let n = factors.len();
+            factors[(c * 7919) % n] = 0.5;
+        }
+        let t = Instant::now();
+        solver
+            .solve(&model.lattice, &model.law, &factors)
+            .expect("solve");
+        t_updates.push(format!(
+            "{k}: {:.3} s{}",
+            t.elapsed().as_secs_f64(),
+            if solver.factorisations > before {
+                " (refactorised)"
+            } else {
+                ""
+            }
+        ));
+        factors = state.stiffness_factors();
+        solver
+            .solve(&model.lattice, &model.law, &factors)
+            .expect("solve");
+    }
+    println!(
+        "solve that factorises {:.3} s; column budget {}; updated solves with contacts changed {}",
+        t_factor.as_secs_f64(),
+        solver.column_budget(),
+        t_updates.join(", ")
+    );
     println!(
         "d = {d} mm: particles {}, contacts {}, DOF {}, nnz(K) {}, nnz(L) {}, flops {:.3e}, lattice+model {:.2} s, symbolic {:.2} s, assembly {:.3} s, numeric {:.3} s, solve {:.3} s, whole evaluation {:.3} s (again {:.3} s), split {}, platen u {:.4e}",
         model.lattice.particles.len(),

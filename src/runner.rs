@@ -200,8 +200,10 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     };
     let resuming = resume.is_some();
     let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
-    if case.solver.factorisation == Factorisation::Reuse {
-        solver.set_reuse(Some(Reuse::default()));
+    match case.solver.factorisation {
+        Factorisation::EverySolve => {}
+        Factorisation::Reuse => solver.set_reuse(Some(Reuse::default())),
+        Factorisation::Update => solver.set_reuse(Some(Reuse::updates())),
     }
     let mut history = match opts.out {
         Some(dir) => {

@@ -219,6 +219,83 @@ fn reused_factorisation_gives_the_direct_solution() {
     }
 }
 
+#[test]
+fn updated_factorisation_gives_the_direct_solution() {
+    // Factorisation updates: after a factorisation, a K that differs in a
+    // few contacts (one broken, one back to full stiffness, one damaged) is
+    // solved with the exact low-rank correction of the old factor, without a
+    // new factorisation and without an iteration; a K that differs a little
+    // everywhere is refactorised. Each matches a fresh direct solve.
+    use demfat::solver::quasi_static::Reuse;
+    for control in [Control::Strain, Control::Stress] {
+        let (l, law, mut direct, factors) = setup(control);
+        let (_, _, mut updating, _) = setup(control);
+        updating.set_reuse(Some(Reuse::updates()));
+        updating.solve(&l, &law, &factors).unwrap();
+        let n = l.contacts.len();
+        let mut broken = factors.clone();
+        broken[n / 2] = 0.0;
+        let mut restored = broken.clone();
+        restored[n / 3] = 1.0;
+        let mut damaged = restored.clone();
+        damaged[n / 5] *= 0.3;
+        let mut everywhere = damaged.clone();
+        everywhere.iter_mut().for_each(|f| *f *= 0.99);
+        for (f, factorisations) in [
+            (&broken, 1),
+            (&restored, 1),
+            (&damaged, 1),
+            (&everywhere, 2),
+        ] {
+            let a = direct.solve(&l, &law, f).unwrap();
+            let b = updating.solve(&l, &law, f).unwrap();
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-10 * scale, "{control:?}: {x} vs {y}");
+            }
+            assert_eq!(updating.factorisations, factorisations, "{control:?}");
+        }
+        assert_eq!(updating.iterations, 0, "{control:?}");
+        assert_eq!(updating.solves, 5);
+    }
+}
+
+#[test]
+fn a_resumed_update_repeats_the_solve_bit_for_bit() {
+    // Two updates on one factor (contacts a, b, then c more): a solver
+    // resumed from the factorisation as it was before the second (the
+    // factor's stiffness and the group [a, b] of its correction) repeats that
+    // solve bit for bit, with the one factorisation of the resume and no new
+    // one.
+    use demfat::solver::quasi_static::Reuse;
+    let (l, law, mut first, factors) = setup(Control::Stress);
+    first.set_reuse(Some(Reuse::updates()));
+    first.solve(&l, &law, &factors).unwrap();
+    let n = l.contacts.len();
+    let mut one = factors.clone();
+    one[n / 2] = 0.0;
+    one[n / 3] = 0.4;
+    first.solve(&l, &law, &one).unwrap();
+    let mut two = one.clone();
+    two[n / 5] = 0.0;
+    let expected = first.solve(&l, &law, &two).unwrap();
+    assert_eq!(first.factorisations, 1);
+    let saved = first.preconditioner_before_last_solve().cloned().unwrap();
+    assert_eq!(saved.tracked, vec![vec![(n / 3) as u32, (n / 2) as u32]]);
+    let (_, _, mut resumed, _) = setup(Control::Stress);
+    resumed.set_reuse(Some(Reuse::updates()));
+    resumed
+        .resume_preconditioner(&l, &law, Some(&saved))
+        .unwrap();
+    let again = resumed.solve(&l, &law, &two).unwrap();
+    assert_eq!(resumed.factorisations, 1);
+    let same = expected
+        .iter()
+        .zip(&again)
+        .all(|(a, b)| a.to_bits() == b.to_bits());
+    assert!(same, "the resumed update differs");
+}
+
 /// Factorisation work of the 80 × 120 mm plate's solver at diameter `d`.
 fn factor_flops(d: f64) -> (usize, f64) {
     let l = Lattice::rectangle(&PlateSpec {

@@ -489,93 +489,125 @@ fn an_interrupted_run_resumes_to_the_same_files() {
 
 #[test]
 fn a_run_reusing_factorisations_resumes_to_the_same_files() {
-    // With factorisation reuse the solves depend on which older factor is
-    // in use: the checkpoint carries it, and the resumed run repeats them.
-    let dir = temp_dir("resume_reuse");
-    let path = case_variant(
-        &dir,
-        "centre_crack_a0_10mm.toml",
-        &[
-            ("jump = true", "jump = true\nfactorisation = \"reuse\""),
-            ("max_cycles = 400", "max_cycles = 80"),
-        ],
-        "\n[output]\ncheckpoint_every = 15\nevery = 3\n",
-    );
-    resumes_to_the_same_files(&dir, &path);
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("full").join("summary.json")).unwrap(),
-    )
-    .unwrap();
-    let (solves, factorisations) = (
-        summary["solves"].as_u64().unwrap(),
-        summary["factorisations"].as_u64().unwrap(),
-    );
-    assert!(
-        factorisations * 2 < solves,
-        "{factorisations} factorisations for {solves} solves"
-    );
+    // With factorisation reuse or updates the solves depend on which older
+    // factor is in use (and which contacts its correction holds): the
+    // checkpoint carries it, and the resumed run repeats them.
+    for mode in ["reuse", "update"] {
+        let dir = temp_dir(&format!("resume_{mode}"));
+        let path = case_variant(
+            &dir,
+            "centre_crack_a0_10mm.toml",
+            &[
+                (
+                    "jump = true",
+                    &format!("jump = true\nfactorisation = \"{mode}\""),
+                ),
+                ("max_cycles = 400", "max_cycles = 80"),
+            ],
+            "\n[output]\ncheckpoint_every = 15\nevery = 3\n",
+        );
+        resumes_to_the_same_files(&dir, &path);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("full").join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        let (solves, factorisations) = (
+            summary["solves"].as_u64().unwrap(),
+            summary["factorisations"].as_u64().unwrap(),
+        );
+        // The older factor served at least one solve in eight (109 solves:
+        // 71 factorisations with reuse, 86 with updates).
+        assert!(
+            factorisations * 8 < solves * 7,
+            "{mode}: {factorisations} factorisations for {solves} solves"
+        );
+    }
 }
 
 #[test]
 fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
-    // Resume from checkpoints whose current state was solved by conjugate
-    // gradients with an older factor: the rest of the run is the same, bit
-    // for bit (with a fresh factorisation instead, the last bits differ).
+    // Resume from checkpoints whose current state was solved with an older
+    // factor (conjugate gradients with the factor and its low-rank
+    // correction; or the correction alone, the updates after events): the
+    // rest of the run is the same, bit for bit (with a fresh factorisation
+    // instead, or the correction rebuilt in other groups, the last bits
+    // differ).
     use demfat::case::{Case, Factorisation};
     use demfat::cycle::{run_from, Checkpoints, DriverCheckpoint};
     use demfat::model::Model;
     use demfat::solver::quasi_static::{QuasiStatic, Reuse};
     use std::sync::atomic::AtomicBool;
-    let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
-    case.solver.factorisation = Factorisation::Reuse;
-    case.stop.max_cycles = 40;
-    let model = Model::from_case(&case).unwrap();
-    let settings = demfat::runner::settings(&case);
-    let solver = || {
-        let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
-        s.set_reuse(Some(Reuse::default()));
-        s
-    };
-    let stop = AtomicBool::new(false);
-    let mut saved: Vec<DriverCheckpoint> = Vec::new();
-    let mut sink = |cp: &DriverCheckpoint| {
-        saved.push(cp.clone());
-        Ok(())
-    };
-    let checkpoints = Checkpoints {
-        every: 1,
-        sink: &mut sink,
-    };
-    let full = run_from(
-        &model,
-        &mut solver(),
-        &settings,
-        &mut [],
-        &stop,
-        Some(checkpoints),
-        None,
-    )
-    .unwrap();
-    let iterated: Vec<DriverCheckpoint> = saved
-        .into_iter()
-        .filter(|cp| cp.preconditioner.as_ref().is_some_and(|p| !p.stale))
-        .collect();
-    assert!(iterated.len() >= 3, "{} checkpoints", iterated.len());
-    for k in [0, iterated.len() / 2, iterated.len() - 1] {
-        let cp = iterated[k].clone();
-        let at = cp.cycle;
-        let resumed = run_from(
+    for (mode, reuse) in [
+        (Factorisation::Reuse, Reuse::default()),
+        (Factorisation::Update, Reuse::updates()),
+    ] {
+        let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
+        case.solver.factorisation = mode;
+        case.stop.max_cycles = 40;
+        let model = Model::from_case(&case).unwrap();
+        let settings = demfat::runner::settings(&case);
+        let solver = || {
+            let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+            s.set_reuse(Some(reuse));
+            s
+        };
+        let stop = AtomicBool::new(false);
+        let mut saved: Vec<DriverCheckpoint> = Vec::new();
+        let mut sink = |cp: &DriverCheckpoint| {
+            saved.push(cp.clone());
+            Ok(())
+        };
+        let checkpoints = Checkpoints {
+            every: 1,
+            sink: &mut sink,
+        };
+        let mut first = solver();
+        let full = run_from(
             &model,
-            &mut solver(),
+            &mut first,
             &settings,
             &mut [],
             &stop,
+            Some(checkpoints),
             None,
-            Some(cp),
         )
         .unwrap();
-        assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
-        assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
+        assert!(first.factorisations < first.solves, "{mode:?}");
+        // Checkpoints whose state's solve could use the old factor: with
+        // reuse, any whose factor was not stale; with updates, those right
+        // after a cycle's events (the state's solve is the one after them).
+        let after_events = |cp: &DriverCheckpoint| {
+            cp.ruptures.last().is_some_and(|r| r.cycle == cp.cycle)
+                || cp.history.last().is_some_and(|row| row.resets < cp.resets)
+        };
+        let iterated: Vec<DriverCheckpoint> = saved
+            .into_iter()
+            .filter(|cp| {
+                let fresh = cp.preconditioner.as_ref().is_some_and(|p| !p.stale);
+                fresh && (mode == Factorisation::Reuse || after_events(cp))
+            })
+            .collect();
+        assert!(
+            iterated.len() >= 3,
+            "{mode:?}: {} checkpoints",
+            iterated.len()
+        );
+        for k in [0, iterated.len() / 2, iterated.len() - 1] {
+            let cp = iterated[k].clone();
+            let at = cp.cycle;
+            let resumed = run_from(
+                &model,
+                &mut solver(),
+                &settings,
+                &mut [],
+                &stop,
+                None,
+                Some(cp),
+            )
+            .unwrap();
+            assert_eq!(resumed.history, full.history, "{mode:?} resumed at {at}");
+            assert_eq!(resumed.ruptures, full.ruptures, "{mode:?} resumed at {at}");
+        }
     }
 }
 

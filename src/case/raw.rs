@@ -75,6 +75,7 @@ pub enum SolverKind {
 pub enum Factorisation {
     EverySolve,
     Reuse,
+    Update,
 }
 
 /// `[solver]`.

@@ -6,6 +6,13 @@
 //! refills the values and refactorises numerically into the same buffer.
 //! Broken contacts keep their slots with zero values, so the pattern and the
 //! symbolic factorisation never change.
+//!
+//! With [`Reuse`] a solve may use an older factorisation instead: corrected
+//! exactly for the contacts that changed most ([`super::low_rank`]), and
+//! with conjugate gradients for the rest ([`super::pcg`]). The factorisation
+//! updates ([`Reuse::updates`]) correct for every changed contact and
+//! refactorise when there are too many: the solve after a cycle's ruptures
+//! and resets is then an update.
 
 use std::time::{Duration, Instant};
 
@@ -18,6 +25,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::low_rank::{Column, LowRank};
 use super::ordering::nested_dissection;
 use super::pcg;
 use super::substructure::{Halves, NotPositive};
@@ -68,6 +76,33 @@ pub struct Reuse {
     pub refactor_after: usize,
     /// Iterations after which a solve gives up and refactorises at once.
     pub max_iterations: usize,
+    /// A contact whose stiffness factor moved from its value at the
+    /// factorisation by more than this fraction of its present value enters
+    /// the exact low-rank correction of the factor ([`LowRank`]); the
+    /// smaller changes of the others are left to the iterations. Infinite:
+    /// no correction.
+    pub track: f64,
+    /// Most columns of the correction (two a contact); fewer where they
+    /// would cost more than half a factorisation ([`QuasiStatic::column_budget`]).
+    /// A solve that needs more refactorises.
+    pub max_columns: usize,
+}
+
+impl Reuse {
+    /// Factorisation updates: a solve whose K differs from the factorised
+    /// one in few contacts (the contacts a cycle's events ruptured or
+    /// reset) is done with the exact low-rank correction of the factor;
+    /// any other refactorises. The conjugate gradients only confirm the
+    /// corrected solve (no iteration, or one where rounding left the
+    /// residual above the tolerance).
+    pub fn updates() -> Self {
+        Self {
+            track: 0.0,
+            refactor_after: 2,
+            max_iterations: 10,
+            ..Self::default()
+        }
+    }
 }
 
 impl Default for Reuse {
@@ -76,6 +111,8 @@ impl Default for Reuse {
             tolerance: 1e-10,
             refactor_after: 10,
             max_iterations: 40,
+            track: 0.05,
+            max_columns: 256,
         }
     }
 }
@@ -91,6 +128,10 @@ pub struct Preconditioner {
     pub stale: bool,
     /// Ground springs at the factorisation, N/m.
     pub ground: f64,
+    /// The contacts of the low-rank correction, in the groups they were
+    /// added in (one group a solve: the groups decide the rounding).
+    #[serde(default)]
+    pub tracked: Vec<Vec<u32>>,
 }
 
 /// The reduced DOF of each contact's six DOF (`None` where prescribed).
@@ -244,6 +285,8 @@ struct Whole {
     side: Side,
     factor: Vec<f64>,
     mem: MemBuffer,
+    /// Scratch for solves with several right-hand sides, and how many.
+    wide: (MemBuffer, usize),
 }
 
 impl Whole {
@@ -274,6 +317,7 @@ impl Whole {
             symbolic,
             side,
             mem,
+            wide: (MemBuffer::new(StackReq::EMPTY), 1),
         })
     }
 
@@ -307,20 +351,31 @@ enum Factor {
 }
 
 impl Factor {
-    /// `x ← K⁻¹ x` with the last factorisation.
-    fn solve_in_place(&mut self, x: &mut [f64]) {
+    /// `X ← K⁻¹ X` for the columns of `x`, with the last factorisation.
+    fn solve_columns(&mut self, x: MatMut<'_, f64>) {
         match self {
             Factor::Whole(w) => {
-                let n = x.len();
+                let k = x.ncols();
+                if k > w.wide.1 {
+                    let req = w.symbolic.solve_in_place_scratch::<f64>(k, Par::Seq);
+                    w.wide = (MemBuffer::new(req), k);
+                }
+                let mem = if k <= 1 { &mut w.mem } else { &mut w.wide.0 };
                 LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
                     Conj::No,
-                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    x,
                     Par::Seq,
-                    MemStack::new(&mut w.mem),
+                    MemStack::new(mem),
                 );
             }
             Factor::Halves(h) => h.solve_in_place(x),
         }
+    }
+
+    /// `x ← K⁻¹ x` with the last factorisation.
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        let n = x.len();
+        self.solve_columns(MatMut::from_column_major_slice_mut(x, n, 1));
     }
 }
 
@@ -352,6 +407,12 @@ pub struct QuasiStatic {
     current: Option<Preconditioner>,
     /// With reuse: the factorisation as it was before the last solve.
     before_last: Option<Preconditioner>,
+    /// With reuse: the correction of the factor for the tracked contacts,
+    /// and which contacts those are.
+    low_rank: LowRank,
+    tracked: Vec<bool>,
+    /// Columns of the correction worth half a factorisation.
+    column_budget: usize,
     /// Cumulative timings of all solves.
     pub timings: SolveTimings,
     /// Number of completed solves.
@@ -403,7 +464,7 @@ impl QuasiStatic {
         };
         let entry_slot = entry_slots(lattice, &dofs, &col_ptr, &row_idx, side);
         let nnz = row_idx.len();
-        Ok(Self {
+        let mut solver = Self {
             factor,
             values: vec![0.0; nnz],
             rhs: vec![0.0; n],
@@ -418,11 +479,27 @@ impl QuasiStatic {
             reuse: None,
             current: None,
             before_last: None,
+            low_rank: LowRank::new(n),
+            tracked: vec![false; lattice.contacts.len()],
+            column_budget: 0,
             timings: SolveTimings::default(),
             solves: 0,
             factorisations: 0,
             iterations: 0,
-        })
+        };
+        let half_factorisation = solver.factor_flops() / (8.0 * solver.factor_nnz() as f64);
+        solver.column_budget = (half_factorisation as usize).max(8);
+        Ok(solver)
+    }
+
+    /// Columns of the low-rank correction that cost about half a
+    /// factorisation: each is one solve, `4 nnz(L)` flops (a forward and a
+    /// back substitution), against [`Self::factor_flops`]; at least 8.
+    /// Deterministic (it depends on the factor's structure only), so the
+    /// choice between an update and a refactorisation does not depend on
+    /// the machine.
+    pub fn column_budget(&self) -> usize {
+        self.column_budget
     }
 
     /// Whether the factorisation is split in two halves ([`Halves`]).
@@ -465,6 +542,10 @@ impl QuasiStatic {
         }
         self.assemble(lattice, law, &saved.factors);
         self.factorize()?;
+        self.forget_tracked();
+        for group in &saved.tracked {
+            self.track(lattice, group);
+        }
         self.current = Some(Preconditioner {
             stale: saved.stale || saved.ground != self.ground,
             ..saved.clone()
@@ -560,17 +641,21 @@ impl QuasiStatic {
     /// of `stiffness` (N/m) to ground, so that a fragment that has left the
     /// lattice keeps the matrix positive definite (it carries no load, so it
     /// stays at rest).
+    /// The same anchors again leave K and the factorisation in use as they
+    /// are.
     pub fn anchor(&mut self, fragment: &[bool], stiffness: f64) {
-        self.mark_stale();
-        self.anchors.clear();
-        self.anchor_stiffness = stiffness;
+        let mut anchors = Vec::new();
         for (k, s) in self.dofs.slot.iter().enumerate() {
             if let Slot::Free(r) = s {
                 if fragment[k / 3] && self.dofs.platen != Some(*r) {
-                    let slot = self.diagonal_slot(*r as usize);
-                    self.anchors.push(slot);
+                    anchors.push(self.diagonal_slot(*r as usize));
                 }
             }
+        }
+        if anchors != self.anchors || stiffness != self.anchor_stiffness {
+            self.mark_stale();
+            self.anchors = anchors;
+            self.anchor_stiffness = stiffness;
         }
     }
 
@@ -664,16 +749,18 @@ impl QuasiStatic {
     ) -> Result<Vec<f64>, SolveError> {
         self.before_last.clone_from(&self.current);
         self.assemble(lattice, law, stiffness_factor);
-        if let Some(x) = self.iterate() {
+        if let Some(x) = self.iterate(lattice, law, stiffness_factor) {
             self.solves += 1;
             return Ok(self.dofs.expand(&x));
         }
         self.factorize()?;
         if self.reuse.is_some() {
+            self.forget_tracked();
             self.current = Some(Preconditioner {
                 factors: stiffness_factor.to_vec(),
                 stale: false,
                 ground: self.ground,
+                tracked: Vec::new(),
             });
         }
         let u = self.back_substitute();
@@ -681,19 +768,96 @@ impl QuasiStatic {
         Ok(u)
     }
 
-    /// Conjugate gradients on the assembled system preconditioned by the
-    /// current factorisation; None when reuse is off, the factor is stale,
-    /// or the iteration failed (the factor is then stale).
-    fn iterate(&mut self) -> Option<Vec<f64>> {
-        let reuse = self.reuse?;
-        let current = self.current.as_mut().filter(|p| !p.stale)?;
+    /// Empties the low-rank correction (a new factorisation).
+    fn forget_tracked(&mut self) {
+        self.low_rank.clear();
+        self.tracked.iter_mut().for_each(|t| *t = false);
+    }
+
+    /// Adds `contacts` to the low-rank correction: their `b_n`, `b_t` on
+    /// the reduced DOF, solved with the factor in one go.
+    fn track(&mut self, lattice: &Lattice, contacts: &[u32]) {
+        let cs = &lattice.contacts;
+        let r = lattice.radius();
+        let mut columns = Vec::with_capacity(2 * contacts.len());
+        for &c in contacts {
+            let c = c as usize;
+            self.tracked[c] = true;
+            let frame = ContactFrame {
+                n: [cs.nx[c], cs.ny[c]],
+                radius: r,
+            };
+            let g = contact_dofs(lattice, &self.dofs, c);
+            for b in [frame.b_normal(), frame.b_tangent()] {
+                let column: Column = g
+                    .iter()
+                    .zip(b)
+                    .filter_map(|(row, v)| row.map(|row| (row, v)))
+                    .filter(|&(_, v)| v != 0.0)
+                    .collect();
+                columns.push(column);
+            }
+        }
         let start = Instant::now();
         let factor = &mut self.factor;
+        self.low_rank.extend(columns, |x| factor.solve_columns(x));
+        self.timings.solve += start.elapsed();
+    }
+
+    /// Conjugate gradients on the assembled system preconditioned by the
+    /// current factorisation, corrected exactly for the contacts whose
+    /// stiffness moved most since ([`Reuse::track`]); None when reuse is
+    /// off, the factor is stale, the correction would grow past its size,
+    /// or the iteration failed (the factor is then stale).
+    fn iterate(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+    ) -> Option<Vec<f64>> {
+        let reuse = self.reuse?;
+        let current = self.current.as_mut().filter(|p| !p.stale)?;
+        let new: Vec<u32> = (0..stiffness_factor.len())
+            .filter(|&c| {
+                let (s, s0) = (stiffness_factor[c], current.factors[c]);
+                !self.tracked[c] && (s - s0).abs() > reuse.track * s
+            })
+            .map(|c| c as u32)
+            .collect();
+        let max_columns = reuse.max_columns.min(self.column_budget);
+        if self.low_rank.rank() + 2 * new.len() > max_columns {
+            current.stale = true;
+            return None;
+        }
+        if !new.is_empty() {
+            current.tracked.push(new.clone());
+            self.track(lattice, &new);
+        }
+        let current = self.current.as_mut()?;
+        let (kn, kt) = (law.springs.kn, law.springs.kt);
+        let weights: Vec<f64> = current
+            .tracked
+            .iter()
+            .flatten()
+            .flat_map(|&c| {
+                let ds = stiffness_factor[c as usize] - current.factors[c as usize];
+                [ds * kn, ds * kt]
+            })
+            .collect();
+        if self.low_rank.set_weights(&weights).is_err() {
+            current.stale = true;
+            return None;
+        }
+        let start = Instant::now();
+        let (factor, low_rank) = (&mut self.factor, &self.low_rank);
         let (col_ptr, row_idx, values) = (&self.col_ptr, &self.row_idx, &self.values);
         let result = pcg::solve(
             &self.rhs,
             |x, y| symmetric_multiply(col_ptr, row_idx, values, x, y),
-            |r| factor.solve_in_place(r),
+            |r| {
+                factor.solve_in_place(r);
+                low_rank.correct(r);
+            },
             reuse.tolerance,
             reuse.max_iterations,
         );

@@ -21,6 +21,10 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
@@ -28,7 +32,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, Mat, MatMut, Par, Side};
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 
 /// A non-positive pivot at this reduced DOF.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -48,6 +52,8 @@ struct Half {
     symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
     mem: MemBuffer,
+    /// Scratch for solves with several right-hand sides, and how many.
+    wide: (MemBuffer, usize),
     /// The separator block `L_Sh` of the factor (lower triangular).
     l_s: Mat<f64>,
 }
@@ -144,6 +150,7 @@ impl Half {
             from,
             symbolic,
             mem,
+            wide: (MemBuffer::new(StackReq::EMPTY), 1),
             l_s: Mat::zeros(m, m),
         })
     }
@@ -202,47 +209,79 @@ impl Half {
         Ok(())
     }
 
-    /// Forward substitution of the half's part of `x`: returns `[y_h; s_h]`
-    /// and `K_Sh K_hh⁻¹ f_h = -L_Sh s_h`.
-    fn forward(&mut self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let m = self.l_s.nrows();
-        let mut w = vec![0.0; self.len + m];
-        w[..self.len].copy_from_slice(&x[self.start..self.start + self.len]);
-        let n = w.len();
-        let mut mem = std::mem::replace(&mut self.mem, MemBuffer::new(StackReq::EMPTY));
+    /// Scratch for solves with `cols` right-hand sides: the
+    /// factorisation's (it covers one), or one grown for more.
+    fn solve_scratch(&mut self, cols: usize) -> MemBuffer {
+        if cols > self.wide.1 {
+            let req = self.symbolic.solve_in_place_scratch::<f64>(cols, Par::Seq);
+            self.wide = (MemBuffer::new(req), cols);
+        }
+        let buffer = if cols <= 1 {
+            &mut self.mem
+        } else {
+            &mut self.wide.0
+        };
+        std::mem::replace(buffer, MemBuffer::new(StackReq::EMPTY))
+    }
+
+    /// Gives back the buffer of [`Self::solve_scratch`].
+    fn return_scratch(&mut self, cols: usize, mem: MemBuffer) {
+        if cols <= 1 {
+            self.mem = mem;
+        } else {
+            self.wide.0 = mem;
+        }
+    }
+
+    /// Forward substitution of the half's rows of the columns of `x`:
+    /// returns `[y_h; s_h]` and `K_Sh K_hh⁻¹ f_h = -L_Sh s_h`.
+    fn forward(&mut self, x: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
+        let (m, k) = (self.l_s.nrows(), x.ncols());
+        let mut w = Mat::<f64>::zeros(self.len + m, k);
+        w.as_mut()
+            .subrows_mut(0, self.len)
+            .copy_from(x.subrows(self.start, self.len));
+        let mut mem = self.solve_scratch(k);
         self.supernodal().l_solve_with_conj(
             Conj::No,
-            MatMut::from_column_major_slice_mut(&mut w, n, 1),
+            w.as_mut(),
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        self.mem = mem;
-        let mut g = vec![0.0; m];
-        for j in 0..m {
-            let s = w[self.len + j];
-            for (i, gi) in g.iter_mut().enumerate().skip(j) {
-                *gi -= self.l_s[(i, j)] * s;
-            }
-        }
+        self.return_scratch(k, mem);
+        let mut g = Mat::<f64>::zeros(m, k);
+        matmul(
+            g.as_mut(),
+            Accum::Replace,
+            self.l_s.as_ref(),
+            w.as_ref().subrows(self.len, m),
+            -1.0,
+            Par::Seq,
+        );
         (w, g)
     }
 
-    /// Back substitution of `[y_h; L_Shᵀ x_S]`: returns `x_h`.
-    fn backward(&mut self, mut w: Vec<f64>, x_s: &[f64]) -> Vec<f64> {
-        let m = self.l_s.nrows();
-        for j in 0..m {
-            w[self.len + j] = (j..m).map(|i| self.l_s[(i, j)] * x_s[i]).sum();
-        }
-        let n = w.len();
-        let mut mem = std::mem::replace(&mut self.mem, MemBuffer::new(StackReq::EMPTY));
+    /// Back substitution of `[y_h; L_Shᵀ x_S]`: the half's rows of the
+    /// solution.
+    fn backward(&mut self, mut w: Mat<f64>, x_s: MatRef<'_, f64>) -> Mat<f64> {
+        let (m, k) = (self.l_s.nrows(), x_s.ncols());
+        matmul(
+            w.as_mut().subrows_mut(self.len, m),
+            Accum::Replace,
+            self.l_s.transpose(),
+            x_s,
+            1.0,
+            Par::Seq,
+        );
+        let mut mem = self.solve_scratch(k);
         self.supernodal().l_transpose_solve_with_conj(
             Conj::No,
-            MatMut::from_column_major_slice_mut(&mut w, n, 1),
+            w.as_mut(),
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        self.mem = mem;
-        w.truncate(self.len);
+        self.return_scratch(k, mem);
+        w.truncate(self.len, k);
         w
     }
 
@@ -342,32 +381,25 @@ impl Halves {
         Ok(())
     }
 
-    /// Solves `K x = f` in place (`x` holds f on entry).
-    pub fn solve_in_place(&mut self, x: &mut [f64]) {
+    /// Solves `K X = F` in place for the columns of `x` (F on entry).
+    pub fn solve_in_place(&mut self, mut x: MatMut<'_, f64>) {
         let [a, b] = &mut self.halves;
-        let ((wa, ga), (wb, gb)) = rayon::join(|| a.forward(x), || b.forward(x));
+        let xr = x.as_ref();
+        let ((wa, ga), (wb, gb)) = rayon::join(|| a.forward(xr), || b.forward(xr));
         let m = self.separator_len();
-        let mut x_s: Vec<f64> = (0..m)
-            .map(|i| x[self.separator + i] - ga[i] - gb[i])
-            .collect();
-        let l = self.schur.as_ref();
+        let mut x_s = Mat::<f64>::zeros(m, x.ncols());
+        x_s.copy_from(x.as_ref().subrows(self.separator, m));
+        x_s -= &ga;
+        x_s -= &gb;
         // Σ = L Lᵀ: forward, then backward.
-        for j in 0..m {
-            x_s[j] /= l[(j, j)];
-            let v = x_s[j];
-            for i in j + 1..m {
-                x_s[i] -= l[(i, j)] * v;
-            }
-        }
-        for j in (0..m).rev() {
-            let s: f64 = (j + 1..m).map(|i| l[(i, j)] * x_s[i]).sum();
-            x_s[j] = (x_s[j] - s) / l[(j, j)];
-        }
+        solve_lower_triangular_in_place(self.schur.as_ref(), x_s.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(self.schur.transpose(), x_s.as_mut(), Par::Seq);
         let [a, b] = &mut self.halves;
-        let (xa, xb) = rayon::join(|| a.backward(wa, &x_s), || b.backward(wb, &x_s));
-        x[a.start..a.start + a.len].copy_from_slice(&xa);
-        x[b.start..b.start + b.len].copy_from_slice(&xb);
-        x[self.separator..].copy_from_slice(&x_s);
+        let xs = x_s.as_ref();
+        let (xa, xb) = rayon::join(|| a.backward(wa, xs), || b.backward(wb, xs));
+        x.as_mut().subrows_mut(a.start, a.len).copy_from(&xa);
+        x.as_mut().subrows_mut(b.start, b.len).copy_from(&xb);
+        x.subrows_mut(self.separator, m).copy_from(&x_s);
     }
 
     /// Flops of one factorisation (the halves' sparse factors and the
