@@ -1,6 +1,8 @@
-//! One solve of the centre-cracked plate (80 x 120 mm, a0 = 5 mm) at the
+//! Solves of the centre-cracked plate (80 x 120 mm, a0 = 5 mm) at the
 //! diameter given in mm: lattice counts, symbolic and numeric factorisation
-//! times, nnz(L). Run under `/usr/bin/time -v` for the peak memory.
+//! times, nnz(L), then the factorisation updates: column budget and the
+//! cost of updates with 1, 2, 4 and 8 contacts changed. Run under
+//! `/usr/bin/time -v` for the peak memory.
 //!
 //! `cargo run --release --example scale_probe -- 0.5 [auto|whole|halves]`
 use std::time::Instant;
