@@ -8,7 +8,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use demfat::case::Case;
 use demfat::model::Model;
-use demfat::solver::quasi_static::QuasiStatic;
+use demfat::solver::quasi_static::{QuasiStatic, Reuse};
 use demfat::validate::{simulate, strain_plate, stress_plate};
 
 fn setup(case: &Case) -> (Model, QuasiStatic) {
@@ -37,6 +37,37 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("one cycle (solve, pairs, damage rates)", |b| {
         b.iter(|| model.evaluate(&mut solver, black_box(&state)).unwrap())
     });
+    g.bench_function(
+        "solve that factorises (assembly, factorisation, solves)",
+        |b| b.iter(|| solver.solve(&model.lattice, &model.law, black_box(&factors))),
+    );
+    // Factorisation updates: after one factorisation, solves alternate
+    // between two stiffnesses that differ from it in two contacts (rank 4
+    // correction, every solve an update).
+    let mut updating = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    updating.set_reuse(Some(Reuse::updates()));
+    updating
+        .solve(&model.lattice, &model.law, &factors)
+        .unwrap();
+    let mut changed = factors.clone();
+    let n = changed.len();
+    changed[n / 2] = 0.0;
+    changed[n / 3] = 0.5;
+    let mut toggle = false;
+    g.bench_function(
+        "solve by a factorisation update (2 contacts changed)",
+        |b| {
+            b.iter(|| {
+                toggle = !toggle;
+                let f = if toggle { &changed } else { &factors };
+                updating.solve(&model.lattice, &model.law, black_box(f))
+            })
+        },
+    );
+    assert_eq!(
+        updating.factorisations, 1,
+        "every bench solve was an update"
+    );
     g.finish();
 }
 
