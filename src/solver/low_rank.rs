@@ -82,16 +82,16 @@ impl LowRank {
         if k == 0 {
             return;
         }
-        let mut block = Mat::<f64>::zeros(self.size, k);
+        // The new columns of U, solved in place as the new columns of W.
+        let first = self.w.len();
+        self.w.resize(first + self.size * k, 0.0);
+        let block = &mut self.w[first..];
         for (j, col) in new.iter().enumerate() {
             for &(row, v) in col {
-                block[(row, j)] += v;
+                block[j * self.size + row] += v;
             }
         }
-        solve(block.as_mut());
-        for j in 0..k {
-            self.w.extend_from_slice(block.col_as_slice(j));
-        }
+        solve(MatMut::from_column_major_slice_mut(block, self.size, k));
         self.columns.extend(new);
         let mut g = Mat::<f64>::zeros(r + k, r + k);
         g.as_mut().submatrix_mut(0, 0, r, r).copy_from(&self.g);
