@@ -1,7 +1,7 @@
 //! Solves of the centre-cracked plate (80 x 120 mm, a0 = 5 mm) at the
 //! diameter given in mm: lattice counts, symbolic and numeric factorisation
-//! times, nnz(L), then the factorisation updates: column budget and the
-//! cost of updates with 1, 2, 4 and 8 contacts changed. Run under
+//! times, nnz(L), then the factorisation updates: their budget and the
+//! cost of updates with 1 to 280 contacts changed near a crack tip. Run under
 //! `/usr/bin/time -v` for the peak memory.
 //!
 //! `cargo run --release --example scale_probe -- 0.5 [auto|whole|halves]`
@@ -41,26 +41,40 @@ fn main() {
     }
     let t_again = t.elapsed() / 2;
     let tm = solver.timings;
-    // Factorisation updates: a solve of the same K (it factorises), then
-    // solves with 1, 2, 4 and 8 contacts changed (the low-rank correction).
-    solver.set_reuse(Some(demfat::solver::quasi_static::Reuse::updates()));
-    let mut factors = state.stiffness_factors();
-    let t = Instant::now();
-    solver
-        .solve(&model.lattice, &model.law, &factors)
-        .expect("solve");
-    let t_factor = t.elapsed();
+    // Factorisation updates: for k contacts changed, the nearest to the
+    // right crack tip (as a cycle's events change them), a solve that
+    // factorises the old K, then the solve of the changed K (an update
+    // unless over the budget).
+    let lattice = &model.lattice;
+    let np = lattice.particles.len() as f64;
+    let centre = |v: &[f64]| v.iter().sum::<f64>() / np;
+    let tip = [
+        centre(&lattice.particles.x) + 0.005,
+        centre(&lattice.particles.y),
+    ];
+    let mut near: Vec<(f64, usize)> = (0..lattice.contacts.len())
+        .map(|c| {
+            let (i, j) = (lattice.contacts.i[c].idx(), lattice.contacts.j[c].idx());
+            let x = 0.5 * (lattice.particles.x[i] + lattice.particles.x[j]) - tip[0];
+            let y = 0.5 * (lattice.particles.y[i] + lattice.particles.y[j]) - tip[1];
+            (x * x + y * y, c)
+        })
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut t_factor = 0.0;
     let mut t_updates = Vec::new();
-    for k in [1, 2, 4, 8] {
+    for k in [1, 8, 70, 140, 280] {
+        solver.set_reuse(Some(demfat::solver::quasi_static::Reuse::updates()));
+        let mut factors = state.stiffness_factors();
+        let t = Instant::now();
+        solver.solve(lattice, &model.law, &factors).expect("solve");
+        t_factor = t.elapsed().as_secs_f64();
         let before = solver.factorisations;
-        for c in 0..k {
-            let n = factors.len();
-            factors[(c * 7919) % n] = 0.5;
+        for &(_, c) in &near[..k] {
+            factors[c] *= 0.5;
         }
         let t = Instant::now();
-        solver
-            .solve(&model.lattice, &model.law, &factors)
-            .expect("solve");
+        solver.solve(lattice, &model.law, &factors).expect("solve");
         t_updates.push(format!(
             "{k}: {:.3} s{}",
             t.elapsed().as_secs_f64(),
@@ -70,15 +84,10 @@ fn main() {
                 ""
             }
         ));
-        factors = state.stiffness_factors();
-        solver
-            .solve(&model.lattice, &model.law, &factors)
-            .expect("solve");
     }
     println!(
-        "solve that factorises {:.3} s; column budget {}; updated solves with contacts changed {}",
-        t_factor.as_secs_f64(),
-        solver.column_budget(),
+        "solve that factorises {t_factor:.3} s; update budget {:.2e} multiply-adds; updated solves with contacts changed near a tip {}",
+        solver.update_budget(),
         t_updates.join(", ")
     );
     println!(

@@ -9,9 +9,19 @@ use demfat::material::{Elastic, Springs};
 use demfat::solver::quasi_static::{QuasiStatic, Split};
 
 fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
+    setup_plate(control, [0.024, 0.03], Split::Auto)
+}
+
+/// [`setup`] for a plate of `size` (width, height; m) and a factorisation
+/// split as asked.
+fn setup_plate(
+    control: Control,
+    size: [f64; 2],
+    split: Split,
+) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
     let l = Lattice::rectangle(&PlateSpec {
-        width: 0.024,
-        height: 0.03,
+        width: size[0],
+        height: size[1],
         diameter: 0.002,
     })
     .unwrap();
@@ -34,7 +44,7 @@ fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
         },
         0.002,
     );
-    let solver = QuasiStatic::new(&l, dofs).unwrap();
+    let solver = QuasiStatic::with_split(&l, dofs, split).unwrap();
     // A damage field that varies from contact to contact.
     let factors: Vec<f64> = (0..l.contacts.len())
         .map(|c| 1.0 - 0.6 * ((c * 37 % 101) as f64 / 101.0))
@@ -226,10 +236,20 @@ fn updated_factorisation_gives_the_direct_solution() {
     // solved with the exact low-rank correction of the old factor, without a
     // new factorisation and without an iteration; a K that differs a little
     // everywhere is refactorised. Each matches a fresh direct solve.
+    // Each kind of factor: a small plate's simplicial one, a larger
+    // plate's supernodal one, the split one.
     use demfat::solver::quasi_static::Reuse;
-    for control in [Control::Strain, Control::Stress] {
-        let (l, law, mut direct, factors) = setup(control);
-        let (_, _, mut updating, _) = setup(control);
+    let mut kinds = Vec::new();
+    for (control, size, split) in [
+        (Control::Strain, [0.024, 0.03], Split::Whole),
+        (Control::Stress, [0.024, 0.03], Split::Whole),
+        (Control::Strain, [0.024, 0.03], Split::Halves),
+        (Control::Stress, [0.024, 0.03], Split::Halves),
+        (Control::Stress, [0.06, 0.08], Split::Whole),
+    ] {
+        let (l, law, mut direct, factors) = setup_plate(control, size, split);
+        let (_, _, mut updating, _) = setup_plate(control, size, split);
+        kinds.push((updating.is_split(), updating.is_supernodal()));
         updating.set_reuse(Some(Reuse::updates()));
         updating.solve(&l, &law, &factors).unwrap();
         let n = l.contacts.len();
@@ -257,6 +277,9 @@ fn updated_factorisation_gives_the_direct_solution() {
         }
         assert_eq!(updating.iterations, 0, "{control:?}");
         assert_eq!(updating.solves, 5);
+    }
+    for kind in [(false, false), (false, true), (true, true)] {
+        assert!(kinds.contains(&kind), "{kind:?} not tested: {kinds:?}");
     }
 }
 

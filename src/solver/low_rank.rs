@@ -9,20 +9,23 @@
 //! `K = K₀ + U C Uᵀ`, with the columns of U the contacts' `b_n`, `b_t`
 //! (reduced DOF) and `C = diag((s - s₀) kn, (s - s₀) kt)`,
 //!
-//! and
+//! and, with `K₀ = L Lᵀ` and `V = L⁻¹ U`,
 //!
-//! `K⁻¹ = K₀⁻¹ - W (I + C G)⁻¹ C Wᵀ`, `W = K₀⁻¹ U`, `G = Uᵀ W`.
+//! `K⁻¹ = L⁻ᵀ (I - V (I + C G)⁻¹ C Vᵀ) L⁻¹`, `G = Uᵀ K₀⁻¹ U = Vᵀ V`.
 //!
-//! W and G depend only on K₀ and the chosen contacts, so they are computed
-//! once per contact (one solve with several right-hand sides) and kept
-//! while C changes from solve to solve; only the small `I + C G` is
-//! factorised again. `I + C G` is not symmetric (C may be negative: a
-//! contact that lost stiffness), so it is factorised by LU with partial
-//! pivoting.
+//! V and G depend only on K₀ and the chosen contacts, so they are computed
+//! once per contact and kept while C changes from solve to solve; only the
+//! small `I + C G` is factorised again. V is the forward substitution of
+//! the contacts' columns on the rows it reaches ([`super::projection`]), a
+//! few percent of the factor, and a corrected solve subtracts `V y` between
+//! its forward and back substitutions: it costs one solve. `I + C G` is not
+//! symmetric (C may be negative: a contact that lost stiffness), so it is
+//! factorised by LU with partial pivoting.
 
-use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{PartialPivLu, Solve};
-use faer::{Accum, Mat, MatMut, MatRef, Par};
+use faer::Mat;
+
+use super::projection::Projection;
 
 /// One column of U: (reduced DOF, value) pairs, a DOF possibly repeated
 /// (the entries add).
@@ -30,11 +33,12 @@ pub type Column = Vec<(usize, f64)>;
 
 /// The correction `K₀⁻¹ → (K₀ + U C Uᵀ)⁻¹`.
 pub struct LowRank {
-    size: usize,
-    columns: Vec<Column>,
-    /// `W = K₀⁻¹ U`, `size × rank`, column-major (grown in place).
-    w: Vec<f64>,
-    /// `G = Uᵀ W`, `rank × rank`.
+    /// The projections `V = L⁻¹ U` of each group of columns (one group per
+    /// [`Self::extend`], one projection per coordinate space it reaches)
+    /// and the group's first column.
+    groups: Vec<(usize, Vec<Projection>)>,
+    rank: usize,
+    /// `G = Vᵀ V`, `rank × rank`.
     g: Mat<f64>,
     /// The diagonal of C.
     weights: Vec<f64>,
@@ -46,63 +50,83 @@ pub struct LowRank {
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct Singular;
 
+impl Default for LowRank {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl LowRank {
-    /// No correction, for systems of `size` unknowns.
-    pub fn new(size: usize) -> Self {
+    /// No correction.
+    pub fn new() -> Self {
         Self {
-            size,
-            columns: Vec::new(),
-            w: Vec::new(),
+            groups: Vec::new(),
+            rank: 0,
             g: Mat::zeros(0, 0),
             weights: Vec::new(),
             lu: None,
         }
     }
 
-    /// Forgets every column (a new factorisation); the storage of W is
-    /// kept for the next columns.
+    /// Forgets every column (a new factorisation).
     pub fn clear(&mut self) {
-        self.columns.clear();
-        self.w.clear();
-        self.g = Mat::zeros(0, 0);
-        self.weights.clear();
-        self.lu = None;
+        *self = Self::new();
     }
 
     /// Number of columns of U.
     pub fn rank(&self) -> usize {
-        self.columns.len()
+        self.rank
     }
 
-    /// Appends columns to U; `solve` overwrites its argument's columns
-    /// with `K₀⁻¹` of them (one call for all the new columns). The weights
-    /// of the new columns are 0 until [`Self::set_weights`].
-    pub fn extend(&mut self, new: Vec<Column>, solve: impl FnOnce(MatMut<'_, f64>)) {
-        let (r, k) = (self.rank(), new.len());
+    /// Entries stored in the projections.
+    pub fn stored(&self) -> usize {
+        self.groups
+            .iter()
+            .flat_map(|(_, parts)| parts.iter().map(Projection::len))
+            .sum()
+    }
+
+    /// Appends a group of `k` columns to U, given by their projections
+    /// `V = L⁻¹ U` (each with `k` columns; at most one per coordinate
+    /// space). The weights of the new columns are 0 until
+    /// [`Self::set_weights`].
+    pub fn extend(&mut self, k: usize, parts: Vec<Projection>) {
         if k == 0 {
             return;
         }
-        // The new columns of U, solved in place as the new columns of W.
-        let first = self.w.len();
-        self.w.resize(first + self.size * k, 0.0);
-        let block = &mut self.w[first..];
-        for (j, col) in new.iter().enumerate() {
-            for &(row, v) in col {
-                block[j * self.size + row] += v;
-            }
-        }
-        solve(MatMut::from_column_major_slice_mut(block, self.size, k));
-        self.columns.extend(new);
+        assert!(parts.iter().all(|p| p.ncols() == k), "k columns a part");
+        let r = self.rank;
         let mut g = Mat::<f64>::zeros(r + k, r + k);
         g.as_mut().submatrix_mut(0, 0, r, r).copy_from(&self.g);
+        for a in &parts {
+            a.add_self_gram(g.as_mut().submatrix_mut(r, r, k, k));
+        }
+        let mut block = Mat::<f64>::zeros(0, 0);
+        for (first, others) in self.groups.iter().map(|(s, p)| (*s, p.as_slice())) {
+            let width = others.first().map_or(0, Projection::ncols);
+            for a in others {
+                for b in &parts {
+                    if a.space != b.space {
+                        continue;
+                    }
+                    block.resize_with(width, k, |_, _| 0.0);
+                    a.gram(b, block.as_mut());
+                    for i in 0..width {
+                        for j in 0..k {
+                            g[(first + i, r + j)] += block[(i, j)];
+                        }
+                    }
+                }
+            }
+        }
         for j in r..r + k {
-            for i in 0..=j {
-                let v = sparse_dot(&self.columns[i], self.column(j));
-                g[(i, j)] = v;
-                g[(j, i)] = v;
+            for i in 0..r {
+                g[(j, i)] = g[(i, j)];
             }
         }
         self.g = g;
+        self.groups.push((r, parts));
+        self.rank = r + k;
         self.weights.resize(r + k, 0.0);
         self.lu = None;
     }
@@ -133,40 +157,34 @@ impl LowRank {
         Ok(())
     }
 
-    /// `z ← z - W (I + C G)⁻¹ C Uᵀ z`: with `z = K₀⁻¹ f` on entry,
-    /// `(K₀ + U C Uᵀ)⁻¹ f` on exit.
-    pub fn correct(&self, z: &mut [f64]) {
+    /// Whether the correction changes anything (some weight is not 0).
+    pub fn is_active(&self) -> bool {
+        self.lu.is_some()
+    }
+
+    /// `z ← z - V (I + C G)⁻¹ C Vᵀ z` between the forward and the back
+    /// substitution: with `z = L⁻¹ f` on entry (one slice per coordinate
+    /// space), the back substitution then gives `(K₀ + U C Uᵀ)⁻¹ f`.
+    pub fn correct(&self, z: &mut [&mut [f64]]) {
         let Some(lu) = &self.lu else { return };
         let r = self.rank();
-        let mut y = Mat::<f64>::from_fn(r, 1, |j, _| {
-            self.weights[j] * sparse_dot(&self.columns[j], z)
-        });
+        let mut t = vec![0.0; r];
+        for (first, parts) in &self.groups {
+            for p in parts {
+                let k = p.ncols();
+                p.transpose_apply(z[p.space], &mut t[*first..first + k]);
+            }
+        }
+        let mut y = Mat::<f64>::from_fn(r, 1, |j, _| self.weights[j] * t[j]);
         lu.solve_in_place(y.as_mut());
-        let n = z.len();
-        matmul(
-            MatMut::from_column_major_slice_mut(z, n, 1),
-            Accum::Add,
-            self.w_ref(),
-            y.as_ref(),
-            -1.0,
-            Par::Seq,
-        );
+        let y = y.col_as_slice(0);
+        for (first, parts) in &self.groups {
+            for p in parts {
+                let k = p.ncols();
+                p.subtract(&y[*first..first + k], z[p.space]);
+            }
+        }
     }
-
-    /// Column j of W.
-    fn column(&self, j: usize) -> &[f64] {
-        &self.w[j * self.size..(j + 1) * self.size]
-    }
-
-    /// `W`.
-    pub fn w_ref(&self) -> MatRef<'_, f64> {
-        MatRef::from_column_major_slice(&self.w, self.size, self.rank())
-    }
-}
-
-/// `uᵀ x` for a sparse column u.
-fn sparse_dot(u: &Column, x: &[f64]) -> f64 {
-    u.iter().map(|&(row, v)| v * x[row]).sum()
 }
 
 #[cfg(test)]
@@ -174,54 +192,77 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    /// K₀ = diag(1, 2, 4, 8); its solve divides by the diagonal.
-    fn solve_diagonal(mut x: MatMut<'_, f64>) {
-        for j in 0..x.ncols() {
-            for (i, d) in [1.0, 2.0, 4.0, 8.0].iter().enumerate() {
-                x[(i, j)] /= d;
-            }
-        }
+    /// K₀ = diag(1, 2, 4, 8) = L Lᵀ: L is the square roots.
+    const K0: [f64; 4] = [1.0, 2.0, 4.0, 8.0];
+
+    /// `L⁻¹ U` for columns U given densely.
+    fn project(columns: &[[f64; 4]]) -> Projection {
+        let data = Mat::from_fn(4, columns.len(), |i, j| columns[j][i] / K0[i].sqrt());
+        Projection::dense(0, data)
+    }
+
+    /// `(K₀ + U C Uᵀ)⁻¹ f` by forward, correction, back substitution.
+    fn solve(lr: &LowRank, f: [f64; 4]) -> [f64; 4] {
+        let mut z: Vec<f64> = f.iter().zip(K0).map(|(f, d)| f / d.sqrt()).collect();
+        lr.correct(&mut [&mut z]);
+        std::array::from_fn(|i| z[i] / K0[i].sqrt())
     }
 
     #[test]
     fn corrected_solve_inverts_the_changed_matrix() {
-        // u₁ = e₀ + e₁, u₂ = e₂ - e₃ (entered as two entries on row 3 that
-        // add: -0.5 - 0.5), c = (3, -1): K = K₀ + 3 u₁u₁ᵀ - u₂u₂ᵀ =
+        // u₁ = e₀ + e₁, u₂ = e₂ - e₃, c = (3, -1): K = K₀ + 3 u₁u₁ᵀ - u₂u₂ᵀ =
         // [[4,3,0,0],[3,5,0,0],[0,0,3,1],[0,0,1,7]].
         // For x = (1, -1, 2, 1): f = K x = (1, -2, 7, 9).
-        let mut lr = LowRank::new(4);
-        lr.extend(
-            vec![
-                vec![(0, 1.0), (1, 1.0)],
-                vec![(2, 1.0), (3, -0.5), (3, -0.5)],
-            ],
-            solve_diagonal,
-        );
+        // The two columns come in two groups (the cross terms of G).
+        let mut lr = LowRank::new();
+        lr.extend(1, vec![project(&[[1.0, 1.0, 0.0, 0.0]])]);
+        lr.extend(1, vec![project(&[[0.0, 0.0, 1.0, -1.0]])]);
         lr.set_weights(&[3.0, -1.0]).unwrap();
-        let mut z = [1.0, -2.0, 7.0, 9.0];
-        solve_diagonal(MatMut::from_column_major_slice_mut(&mut z, 4, 1));
-        lr.correct(&mut z);
-        for (z, x) in z.iter().zip([1.0, -1.0, 2.0, 1.0]) {
+        for (z, x) in solve(&lr, [1.0, -2.0, 7.0, 9.0])
+            .iter()
+            .zip([1.0, -1.0, 2.0, 1.0])
+        {
             assert_relative_eq!(*z, x, max_relative = 1e-14);
+        }
+        // G = Uᵀ K₀⁻¹ U: (1 + 1/2, 0; 0, 1/4 + 1/8).
+        assert_relative_eq!(lr.g[(0, 0)], 1.5, max_relative = 1e-15);
+        assert_relative_eq!(lr.g[(1, 1)], 0.375, max_relative = 1e-15);
+        assert_eq!(lr.g[(0, 1)], 0.0);
+    }
+
+    #[test]
+    fn columns_that_overlap_are_coupled() {
+        // u₁ = e₀ + e₁, u₂ = e₁ (one group), c = (1, 2):
+        // K = [[2,1,0,0],[1,5,0,0],[0,0,4,0],[0,0,0,8]]; x = (1, 1, 1, 1):
+        // f = (3, 6, 4, 8). G₁₂ = 1/2.
+        let mut lr = LowRank::new();
+        lr.extend(
+            2,
+            vec![project(&[[1.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])],
+        );
+        assert_relative_eq!(lr.g[(0, 1)], 0.5, max_relative = 1e-15);
+        lr.set_weights(&[1.0, 2.0]).unwrap();
+        for z in solve(&lr, [3.0, 6.0, 4.0, 8.0]) {
+            assert_relative_eq!(z, 1.0, max_relative = 1e-14);
         }
     }
 
     #[test]
     fn zero_weights_leave_the_old_solve() {
-        let mut lr = LowRank::new(4);
-        lr.extend(vec![vec![(0, 1.0), (1, 1.0)]], solve_diagonal);
+        let mut lr = LowRank::new();
+        lr.extend(1, vec![project(&[[1.0, 1.0, 0.0, 0.0]])]);
         lr.set_weights(&[0.0]).unwrap();
-        let mut z = [1.0, 2.0, 3.0, 4.0];
-        lr.correct(&mut z);
-        assert_eq!(z, [1.0, 2.0, 3.0, 4.0]);
-        assert_relative_eq!(lr.w_ref()[(1, 0)], 0.5);
+        assert!(!lr.is_active());
+        for z in solve(&lr, [1.0, 2.0, 4.0, 8.0]) {
+            assert_relative_eq!(z, 1.0, max_relative = 1e-15);
+        }
     }
 
     #[test]
     fn removing_the_only_stiffness_of_a_dof_is_singular() {
         // c = -1 on u = e₀ takes K₀'s (0, 0) entry 1 to 0.
-        let mut lr = LowRank::new(4);
-        lr.extend(vec![vec![(0, 1.0)]], solve_diagonal);
+        let mut lr = LowRank::new();
+        lr.extend(1, vec![project(&[[1.0, 0.0, 0.0, 0.0]])]);
         assert_eq!(lr.set_weights(&[-1.0]), Err(Singular));
     }
 }

@@ -18,9 +18,13 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_lower_triangular_transpose_in_place,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -28,7 +32,8 @@ use faer::{Conj, MatMut, Par, Side};
 use super::low_rank::{Column, LowRank};
 use super::ordering::nested_dissection;
 use super::pcg;
-use super::substructure::{Halves, NotPositive};
+use super::projection::{Projection, Reach, SimplicialView, SupernodalView, Supernodes};
+use super::substructure::{HalfReaches, Halves, NotPositive};
 use crate::boundary::{DofMap, Slot};
 use crate::contact::{dof_indices, ContactFrame, ContactLaw};
 use crate::ids::ParticleId;
@@ -83,8 +88,9 @@ pub struct Reuse {
     /// no correction.
     pub track: f64,
     /// Most columns of the correction (two a contact); fewer where they
-    /// would cost more than half a factorisation ([`QuasiStatic::column_budget`]).
-    /// A solve that needs more refactorises.
+    /// would cost more than half a factorisation
+    /// ([`QuasiStatic::update_budget`]). A solve that needs more
+    /// refactorises.
     pub max_columns: usize,
 }
 
@@ -112,7 +118,7 @@ impl Default for Reuse {
             refactor_after: 10,
             max_iterations: 40,
             track: 0.05,
-            max_columns: 256,
+            max_columns: 2048,
         }
     }
 }
@@ -285,8 +291,6 @@ struct Whole {
     side: Side,
     factor: Vec<f64>,
     mem: MemBuffer,
-    /// Scratch for solves with several right-hand sides, and how many.
-    wide: (MemBuffer, usize),
 }
 
 impl Whole {
@@ -317,7 +321,6 @@ impl Whole {
             symbolic,
             side,
             mem,
-            wide: (MemBuffer::new(StackReq::EMPTY), 1),
         })
     }
 
@@ -344,38 +347,150 @@ impl Whole {
     }
 }
 
+impl Whole {
+    /// L as supernodes (a simplicial factor: one column each), for `f`.
+    fn with_supernodes<R>(&self, f: impl FnOnce(&dyn Supernodes) -> R) -> R {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                f(&SupernodalView::new(SupernodalLltRef::new(s, &self.factor)))
+            }
+            SymbolicCholeskyRaw::Simplicial(s) => f(&SimplicialView {
+                col_ptr: s.col_ptr(),
+                row_idx: s.row_idx(),
+                values: &self.factor,
+            }),
+        }
+    }
+
+    /// `x ← K⁻¹ x` with `between` applied between the forward and the
+    /// back substitution (to `L⁻¹ x`).
+    fn solve_with(&mut self, x: &mut [f64], between: impl FnOnce(&mut [&mut [f64]])) {
+        let n = x.len();
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let llt = SupernodalLltRef::new(s, &self.factor);
+                let stack = MemStack::new(&mut self.mem);
+                llt.l_solve_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    Par::Seq,
+                    stack,
+                );
+                between(&mut [&mut *x]);
+                llt.l_transpose_solve_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    Par::Seq,
+                    MemStack::new(&mut self.mem),
+                );
+            }
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let l = SparseColMatRef::new(s.factor(), &self.factor);
+                solve_lower_triangular_in_place(
+                    l,
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    Par::Seq,
+                );
+                between(&mut [&mut *x]);
+                solve_lower_triangular_transpose_in_place(
+                    l,
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(x, n, 1),
+                    Par::Seq,
+                );
+            }
+        }
+    }
+}
+
 /// The factorisation in use.
 enum Factor {
     Whole(Box<Whole>),
     Halves(Box<Halves>),
 }
 
-impl Factor {
-    /// `X ← K⁻¹ X` for the columns of `x`, with the last factorisation.
-    fn solve_columns(&mut self, x: MatMut<'_, f64>) {
+/// Columns of U prepared for [`Factor::project`], with what their forward
+/// substitution reaches.
+enum Reaches {
+    Whole(Reach, Vec<Column>),
+    Halves(HalfReaches),
+}
+
+impl Reaches {
+    /// Multiply-adds of the projection.
+    fn work(&self) -> f64 {
         match self {
-            Factor::Whole(w) => {
-                let k = x.ncols();
-                if k > w.wide.1 {
-                    let req = w.symbolic.solve_in_place_scratch::<f64>(k, Par::Seq);
-                    w.wide = (MemBuffer::new(req), k);
-                }
-                let mem = if k <= 1 { &mut w.mem } else { &mut w.wide.0 };
-                LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
-                    Conj::No,
-                    x,
-                    Par::Seq,
-                    MemStack::new(mem),
-                );
-            }
+            Reaches::Whole(r, c) => r.work() * c.len() as f64,
+            Reaches::Halves(h) => h.work(),
+        }
+    }
+
+    /// Rows of the projection.
+    fn rows(&self) -> usize {
+        match self {
+            Reaches::Whole(r, _) => r.rows(),
+            Reaches::Halves(h) => h.rows(),
+        }
+    }
+}
+
+impl Factor {
+    /// `x ← K⁻¹ x` with the last factorisation.
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        let n = x.len();
+        let x = MatMut::from_column_major_slice_mut(x, n, 1);
+        match self {
+            Factor::Whole(w) => LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
+                Conj::No,
+                x,
+                Par::Seq,
+                MemStack::new(&mut w.mem),
+            ),
             Factor::Halves(h) => h.solve_in_place(x),
         }
     }
 
-    /// `x ← K⁻¹ x` with the last factorisation.
-    fn solve_in_place(&mut self, x: &mut [f64]) {
-        let n = x.len();
-        self.solve_columns(MatMut::from_column_major_slice_mut(x, n, 1));
+    /// `x ← (K₀ + U C Uᵀ)⁻¹ x`: the last factorisation corrected by
+    /// `low_rank` between its forward and back substitutions.
+    fn solve_corrected(&mut self, x: &mut [f64], low_rank: &LowRank) {
+        if !low_rank.is_active() {
+            return self.solve_in_place(x);
+        }
+        let correct = |z: &mut [&mut [f64]]| low_rank.correct(z);
+        match self {
+            Factor::Whole(w) => w.solve_with(x, correct),
+            Factor::Halves(h) => {
+                let n = x.len();
+                h.solve_with(MatMut::from_column_major_slice_mut(x, n, 1), correct);
+            }
+        }
+    }
+
+    /// What the forward substitution of `columns` reaches.
+    fn reach(&self, columns: Vec<Column>) -> Reaches {
+        match self {
+            Factor::Whole(w) => {
+                let reach = w.with_supernodes(|l| {
+                    Reach::new(l, columns.iter().flatten().map(|e| e.0), usize::MAX)
+                });
+                Reaches::Whole(reach, columns)
+            }
+            Factor::Halves(h) => Reaches::Halves(h.reach(&columns)),
+        }
+    }
+
+    /// `V = L⁻¹ U` of the columns of `reaches`, one projection per
+    /// coordinate space (those of [`Self::solve_corrected`]).
+    fn project(&self, reaches: &Reaches) -> Vec<Projection> {
+        match (self, reaches) {
+            (Factor::Whole(w), Reaches::Whole(reach, columns)) => {
+                let columns: Vec<&[(usize, f64)]> = columns.iter().map(Vec::as_slice).collect();
+                vec![w.with_supernodes(|l| reach.solve(l, &columns, 0))]
+            }
+            (Factor::Halves(h), Reaches::Halves(r)) => h.project(r),
+            _ => unreachable!("reaches of this factor"),
+        }
     }
 }
 
@@ -411,8 +526,8 @@ pub struct QuasiStatic {
     /// and which contacts those are.
     low_rank: LowRank,
     tracked: Vec<bool>,
-    /// Columns of the correction worth half a factorisation.
-    column_budget: usize,
+    /// Multiply-adds an update may cost: half a factorisation's.
+    update_budget: f64,
     /// Cumulative timings of all solves.
     pub timings: SolveTimings,
     /// Number of completed solves.
@@ -479,27 +594,37 @@ impl QuasiStatic {
             reuse: None,
             current: None,
             before_last: None,
-            low_rank: LowRank::new(n),
+            low_rank: LowRank::new(),
             tracked: vec![false; lattice.contacts.len()],
-            column_budget: 0,
+            update_budget: 0.0,
             timings: SolveTimings::default(),
             solves: 0,
             factorisations: 0,
             iterations: 0,
         };
-        let half_factorisation = solver.factor_flops() / (8.0 * solver.factor_nnz() as f64);
-        solver.column_budget = (half_factorisation as usize).max(8);
+        // `factor_flops` counts twice the multiply-adds.
+        solver.update_budget = solver.factor_flops() / 4.0;
         Ok(solver)
     }
 
-    /// Columns of the low-rank correction that cost about half a
-    /// factorisation: each is one solve, `4 nnz(L)` flops (a forward and a
-    /// back substitution), against [`Self::factor_flops`]; at least 8.
-    /// Deterministic (it depends on the factor's structure only), so the
-    /// choice between an update and a refactorisation does not depend on
-    /// the machine.
-    pub fn column_budget(&self) -> usize {
-        self.column_budget
+    /// Multiply-adds that the update of a solve may cost (half a
+    /// factorisation's): the forward substitutions of the new columns
+    /// ([`super::projection`]), their products with the older ones, and the
+    /// LU of `I + C G`. A solve whose update would cost more refactorises.
+    /// Deterministic (it depends on the factor's structure and on where
+    /// the changed contacts are only), so the choice between an update and
+    /// a refactorisation does not depend on the machine.
+    pub fn update_budget(&self) -> f64 {
+        self.update_budget
+    }
+
+    /// Whether the factor is stored as supernodes (dense blocks of
+    /// columns; the halves always are), not column by column.
+    pub fn is_supernodal(&self) -> bool {
+        match &self.factor {
+            Factor::Whole(w) => matches!(w.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)),
+            Factor::Halves(_) => true,
+        }
     }
 
     /// Whether the factorisation is split in two halves ([`Halves`]).
@@ -544,7 +669,7 @@ impl QuasiStatic {
         self.factorize()?;
         self.forget_tracked();
         for group in &saved.tracked {
-            self.track(lattice, group);
+            self.track(lattice, group, true);
         }
         self.current = Some(Preconditioner {
             stale: saved.stale || saved.ground != self.ground,
@@ -774,15 +899,17 @@ impl QuasiStatic {
         self.tracked.iter_mut().for_each(|t| *t = false);
     }
 
-    /// Adds `contacts` to the low-rank correction: their `b_n`, `b_t` on
-    /// the reduced DOF, solved with the factor in one go.
-    fn track(&mut self, lattice: &Lattice, contacts: &[u32]) {
+    /// Adds `contacts` to the low-rank correction: the forward
+    /// substitution of their `b_n`, `b_t` on the reduced DOF. Unless
+    /// `forced` (a checkpoint's replay), false and nothing added when that
+    /// would cost more than [`Self::update_budget`] or store more than the
+    /// factor.
+    fn track(&mut self, lattice: &Lattice, contacts: &[u32], forced: bool) -> bool {
         let cs = &lattice.contacts;
         let r = lattice.radius();
         let mut columns = Vec::with_capacity(2 * contacts.len());
         for &c in contacts {
             let c = c as usize;
-            self.tracked[c] = true;
             let frame = ContactFrame {
                 n: [cs.nx[c], cs.ny[c]],
                 radius: r,
@@ -799,9 +926,22 @@ impl QuasiStatic {
             }
         }
         let start = Instant::now();
-        let factor = &mut self.factor;
-        self.low_rank.extend(columns, |x| factor.solve_columns(x));
+        let k = columns.len();
+        let reaches = self.factor.reach(columns);
+        let rank = (self.low_rank.rank() + k) as f64;
+        let cost =
+            reaches.work() + (k * reaches.rows()) as f64 * rank + 2.0 / 3.0 * rank * rank * rank;
+        let stored = self.low_rank.stored() + k * reaches.rows();
+        if !forced && (cost > self.update_budget || stored > self.factor_nnz()) {
+            return false;
+        }
+        let parts = self.factor.project(&reaches);
+        self.low_rank.extend(k, parts);
+        for &c in contacts {
+            self.tracked[c as usize] = true;
+        }
         self.timings.solve += start.elapsed();
+        true
     }
 
     /// Conjugate gradients on the assembled system preconditioned by the
@@ -824,14 +964,16 @@ impl QuasiStatic {
             })
             .map(|c| c as u32)
             .collect();
-        let max_columns = reuse.max_columns.min(self.column_budget);
-        if self.low_rank.rank() + 2 * new.len() > max_columns {
+        if self.low_rank.rank() + 2 * new.len() > reuse.max_columns {
             current.stale = true;
             return None;
         }
         if !new.is_empty() {
-            current.tracked.push(new.clone());
-            self.track(lattice, &new);
+            if !self.track(lattice, &new, false) {
+                self.mark_stale();
+                return None;
+            }
+            self.current.as_mut()?.tracked.push(new);
         }
         let current = self.current.as_mut()?;
         let (kn, kt) = (law.springs.kn, law.springs.kt);
@@ -854,10 +996,7 @@ impl QuasiStatic {
         let result = pcg::solve(
             &self.rhs,
             |x, y| symmetric_multiply(col_ptr, row_idx, values, x, y),
-            |r| {
-                factor.solve_in_place(r);
-                low_rank.correct(r);
-            },
+            |r| factor.solve_corrected(r, low_rank),
             reuse.tolerance,
             reuse.max_iterations,
         );

@@ -34,6 +34,9 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 
+use super::low_rank::Column;
+use super::projection::{Projection, Reach, SupernodalView};
+
 /// A non-positive pivot at this reduced DOF.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub struct NotPositive(pub usize);
@@ -288,6 +291,40 @@ impl Half {
     fn flops(&self) -> f64 {
         super::quasi_static::factor_flops(&self.symbolic)
     }
+
+    /// A column's rows in the half, in the half's numbering (the separator
+    /// rows left out: the half's forward substitution is of `[u_h; 0]`).
+    fn local(&self, column: &[(usize, f64)]) -> Column {
+        let own = self.start..self.start + self.len;
+        column
+            .iter()
+            .filter(|(row, _)| own.contains(row))
+            .map(|&(row, v)| (row - self.start, v))
+            .collect()
+    }
+}
+
+/// Columns of U prepared for [`Halves::project`]: their rows in each half
+/// and what the halves' forward substitutions reach from them, and their
+/// separator rows.
+pub struct HalfReaches {
+    halves: [(Reach, Vec<Column>); 2],
+    separator: Mat<f64>,
+}
+
+impl HalfReaches {
+    /// Multiply-adds of the projection: the halves' sparse substitutions
+    /// and the separator's dense one.
+    pub fn work(&self) -> f64 {
+        let (m, k) = (self.separator.nrows() as f64, self.separator.ncols() as f64);
+        let halves: f64 = self.halves.iter().map(|(r, _)| r.work()).sum();
+        (halves + 0.5 * m * m) * k
+    }
+
+    /// Rows of the projection.
+    pub fn rows(&self) -> usize {
+        self.halves.iter().map(|(r, _)| r.rows()).sum::<usize>() + self.separator.nrows()
+    }
 }
 
 impl Halves {
@@ -382,10 +419,69 @@ impl Halves {
     }
 
     /// Solves `K X = F` in place for the columns of `x` (F on entry).
-    pub fn solve_in_place(&mut self, mut x: MatMut<'_, f64>) {
+    pub fn solve_in_place(&mut self, x: MatMut<'_, f64>) {
+        self.solve_with(x, |_| {});
+    }
+
+    /// The columns of U (reduced DOF) split into the halves and the
+    /// separator, and what they reach in the halves' factors.
+    pub fn reach(&self, columns: &[Column]) -> HalfReaches {
+        let m = self.separator_len();
+        let halves = std::array::from_fn(|h| {
+            let half = &self.halves[h];
+            let local: Vec<Column> = columns.iter().map(|c| half.local(c)).collect();
+            let reach = Reach::new(
+                &SupernodalView::new(half.supernodal()),
+                local.iter().flatten().map(|e| e.0),
+                half.len,
+            );
+            (reach, local)
+        });
+        let mut separator = Mat::<f64>::zeros(m, columns.len());
+        for (j, column) in columns.iter().enumerate() {
+            for &(row, v) in column {
+                if row >= self.separator {
+                    separator[(row - self.separator, j)] += v;
+                }
+            }
+        }
+        HalfReaches { halves, separator }
+    }
+
+    /// `V = L⁻¹ U` for the factor `L = [L_1 0 0; 0 L_2 0; B_1 B_2 L_Σ]`
+    /// (`L_Σ L_Σᵀ = Σ`) of K in the order `[H1, H2, S]`: the halves' sparse
+    /// forward substitutions `v_h = L_h⁻¹ u_h` through the half's own
+    /// columns (coordinate spaces 0 and 1: the halves' numbering), which
+    /// leave `-B_h v_h` on the separator rows, and the separator's dense
+    /// `v_S = L_Σ⁻¹ (u_S - B_1 v_1 - B_2 v_2)` (space 2).
+    pub fn project(&self, reaches: &HalfReaches) -> Vec<Projection> {
+        let m = self.separator_len();
+        let mut v_s = reaches.separator.clone();
+        let mut parts = Vec::with_capacity(3);
+        for (h, (reach, local)) in reaches.halves.iter().enumerate() {
+            if reach.rows() == 0 {
+                continue;
+            }
+            let half = &self.halves[h];
+            let local: Vec<&[(usize, f64)]> = local.iter().map(Vec::as_slice).collect();
+            let mut part = reach.solve(&SupernodalView::new(half.supernodal()), &local, h);
+            v_s += part.take_rows_from(half.len, half.len + m);
+            parts.push(part);
+        }
+        solve_lower_triangular_in_place(self.schur.as_ref(), v_s.as_mut(), Par::Seq);
+        parts.push(Projection::dense(2, v_s));
+        parts
+    }
+
+    /// [`Self::solve_in_place`] with `between` applied to the vector
+    /// between the forward and the back substitution (one right-hand
+    /// side): the halves' `[y_h; s_h]` (spaces 0 and 1, of which the rows
+    /// of `y_h` belong to `L⁻¹ f`) and the separator's `L_Σ⁻¹ (..)` (space
+    /// 2), the coordinates of [`Self::project`].
+    pub fn solve_with(&mut self, mut x: MatMut<'_, f64>, between: impl FnOnce(&mut [&mut [f64]])) {
         let [a, b] = &mut self.halves;
         let xr = x.as_ref();
-        let ((wa, ga), (wb, gb)) = rayon::join(|| a.forward(xr), || b.forward(xr));
+        let ((mut wa, ga), (mut wb, gb)) = rayon::join(|| a.forward(xr), || b.forward(xr));
         let m = self.separator_len();
         let mut x_s = Mat::<f64>::zeros(m, x.ncols());
         x_s.copy_from(x.as_ref().subrows(self.separator, m));
@@ -393,6 +489,13 @@ impl Halves {
         x_s -= &gb;
         // Σ = L Lᵀ: forward, then backward.
         solve_lower_triangular_in_place(self.schur.as_ref(), x_s.as_mut(), Par::Seq);
+        if x.ncols() == 1 {
+            between(&mut [
+                wa.col_as_slice_mut(0),
+                wb.col_as_slice_mut(0),
+                x_s.col_as_slice_mut(0),
+            ]);
+        }
         solve_upper_triangular_in_place(self.schur.transpose(), x_s.as_mut(), Par::Seq);
         let [a, b] = &mut self.halves;
         let xs = x_s.as_ref();
