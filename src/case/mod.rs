@@ -92,7 +92,8 @@ pub struct Solver {
     pub damping: Option<f64>,
     /// Explicit: damage evaluated every this many steps (default 1).
     pub damage_interval: u64,
-    /// Quasi-static: refactorise at every solve or reuse older factors.
+    /// Quasi-static: factorisation updates (the default), a refactorisation
+    /// at every solve, or reuse of older factors.
     pub factorisation: Factorisation,
 }
 
@@ -366,7 +367,7 @@ impl Case {
                 time_step,
                 damping,
                 damage_interval: damage_interval as u64,
-                factorisation: s.factorisation.unwrap_or(Factorisation::EverySolve),
+                factorisation: s.factorisation.unwrap_or(Factorisation::Update),
             },
             stop: Stop {
                 max_cycles: st.max_cycles as u64,
