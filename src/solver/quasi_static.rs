@@ -933,6 +933,7 @@ impl QuasiStatic {
             reaches.work() + (k * reaches.rows()) as f64 * rank + 2.0 / 3.0 * rank * rank * rank;
         let stored = self.low_rank.stored() + k * reaches.rows();
         if !forced && (cost > self.update_budget || stored > self.factor_nnz()) {
+            self.timings.solve += start.elapsed();
             return false;
         }
         let parts = self.factor.project(&reaches);

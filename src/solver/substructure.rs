@@ -456,16 +456,22 @@ impl Halves {
     /// `v_S = L_Σ⁻¹ (u_S - B_1 v_1 - B_2 v_2)` (space 2).
     pub fn project(&self, reaches: &HalfReaches) -> Vec<Projection> {
         let m = self.separator_len();
+        // Each half on its own core; the separator rows add in a fixed order.
+        let half = |h: usize| {
+            let (reach, local) = &reaches.halves[h];
+            let half = &self.halves[h];
+            (reach.rows() > 0).then(|| {
+                let local: Vec<&[(usize, f64)]> = local.iter().map(Vec::as_slice).collect();
+                let mut part = reach.solve(&SupernodalView::new(half.supernodal()), &local, h);
+                let below = part.take_rows_from(half.len, half.len + m);
+                (part, below)
+            })
+        };
+        let (a, b) = rayon::join(|| half(0), || half(1));
         let mut v_s = reaches.separator.clone();
         let mut parts = Vec::with_capacity(3);
-        for (h, (reach, local)) in reaches.halves.iter().enumerate() {
-            if reach.rows() == 0 {
-                continue;
-            }
-            let half = &self.halves[h];
-            let local: Vec<&[(usize, f64)]> = local.iter().map(Vec::as_slice).collect();
-            let mut part = reach.solve(&SupernodalView::new(half.supernodal()), &local, h);
-            v_s += part.take_rows_from(half.len, half.len + m);
+        for (part, below) in [a, b].into_iter().flatten() {
+            v_s += below;
             parts.push(part);
         }
         solve_lower_triangular_in_place(self.schur.as_ref(), v_s.as_mut(), Par::Seq);
