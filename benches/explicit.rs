@@ -56,6 +56,27 @@ fn steps(c: &mut Criterion) {
                 })
             })
         });
+        // Mid-run: every contact at D = 0.25 (about the article plate's mean
+        // after its first cycle), so that a step raises Y by a small fraction
+        // of itself, as in every cycle after the first.
+        let mut damaged = model.initial_state();
+        for c in 0..damaged.y.len() {
+            damaged.set_y(&model.l2r, c, model.l2r.y_of_damage(0.25));
+        }
+        let mut mid = DamageTracker::new(&damaged);
+        g.bench_function(
+            format!("{threads} thread(s), damage every step, D = 0.25"),
+            |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        for _ in 0..100 {
+                            d.step(&model.lattice, &model.law, mid.factors());
+                            mid.update(&model, &mut damaged, &d, true, false);
+                        }
+                    })
+                })
+            },
+        );
         g.bench_function(format!("{threads} thread(s), motion only"), |b| {
             b.iter(|| {
                 pool.install(|| {

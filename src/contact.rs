@@ -293,5 +293,8 @@ pub fn dof_indices(i: usize, j: usize) -> [usize; 6] {
 /// displacement vector.
 #[inline]
 pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
-    dof_indices(i, j).map(|k| u[k])
+    // Two slices of three, each bounds-checked once (the explicit steps
+    // call this twice per contact per step).
+    let (a, b) = (&u[3 * i..3 * i + 3], &u[3 * j..3 * j + 3]);
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
 }

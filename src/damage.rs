@@ -34,6 +34,28 @@ impl L2r {
         (e * y).powf(1.0 / e)
     }
 
+    /// The series that gives [`Self::damage`] near an anchor without a
+    /// `pow` (the explicit steps' D, see [`NearAnchor`]).
+    pub fn near_anchor(&self) -> NearAnchor {
+        let q = 1.0 / (1.0 - self.alpha);
+        // Binomial coefficients C(q, k), k = 1..6.
+        let mut c = [0.0; 6];
+        let mut term = 1.0;
+        for (k, ck) in c.iter_mut().enumerate() {
+            term *= (q - k as f64) / (k as f64 + 1.0);
+            *ck = term;
+        }
+        let u_max = if c[5] == 0.0 {
+            MAX_STEP
+        } else {
+            (REMAINDER / c[5].abs()).powf(1.0 / 6.0).min(MAX_STEP)
+        };
+        NearAnchor {
+            c: [c[0], c[1], c[2], c[3], c[4]],
+            u_max,
+        }
+    }
+
     /// `Y = D^(1-α)/(1-α)`.
     #[inline]
     pub fn y_of_damage(&self, damage: f64) -> f64 {
@@ -104,6 +126,68 @@ impl L2r {
         }
     }
 }
+
+/// [`L2r::damage`] at `y` from an [`Anchor`] `(y_a, d_a = damage(y_a))`: with
+/// `q = 1/(1-α)` and `u = (y - y_a)/y_a`,
+/// `D = d_a (1 + u)^q` by the binomial series through u⁵, for `|u|` up to
+/// `u_max`, where the remainder `|C(q,6)| u⁶` (Lagrange, |u| ≪ 1) is 2⁻⁵⁶, a
+/// sixteenth of the last bit of D. The explicit steps raise Y by ~1e-5 of
+/// itself per step at most, so one closed form serves hundreds to
+/// thousands of steps (α = -2.25: u_max = 2.9e-3).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct NearAnchor {
+    /// C(q, 1..=5).
+    c: [f64; 5],
+    /// Largest |u| served.
+    pub u_max: f64,
+}
+
+impl NearAnchor {
+    /// D at `y`, or None when `|u| > u_max` or the anchor is at `Y ≤ 0`:
+    /// then the caller evaluates [`L2r::damage`] and moves its anchor there
+    /// ([`Anchor::at`]).
+    #[inline]
+    pub fn damage(&self, anchor: &Anchor, y: f64) -> Option<f64> {
+        if anchor.y <= 0.0 {
+            return None;
+        }
+        let u = (y - anchor.y) * anchor.inverse;
+        if u.is_nan() || u.abs() > self.u_max {
+            return None;
+        }
+        let [c1, c2, c3, c4, c5] = self.c;
+        let series = 1.0 + u * (c1 + u * (c2 + u * (c3 + u * (c4 + u * c5))));
+        Some((anchor.damage * series).min(1.0))
+    }
+}
+
+/// A point `(Y, D(Y))` of the closed form that [`NearAnchor`] starts from.
+#[derive(Copy, Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Anchor {
+    /// Y of the anchor.
+    pub y: f64,
+    /// 1/Y (0 at Y = 0).
+    pub inverse: f64,
+    /// D(Y).
+    pub damage: f64,
+}
+
+impl Anchor {
+    /// The anchor at `y` of `law` (one `pow`).
+    pub fn at(law: &L2r, y: f64) -> Self {
+        Self {
+            y,
+            inverse: if y > 0.0 { 1.0 / y } else { 0.0 },
+            damage: law.damage(y),
+        }
+    }
+}
+
+/// Largest remainder of the series of [`NearAnchor`], relative: 2⁻⁵⁶.
+const REMAINDER: f64 = 1.0 / 72_057_594_037_927_936.0;
+
+/// Largest step of [`NearAnchor`] (when the series ends, q integer).
+const MAX_STEP: f64 = 0.01;
 
 /// Load ratio `R = λ_min / λ_max`, < 1.
 #[derive(Copy, Clone, Debug, PartialEq, serde::Serialize)]
@@ -181,6 +265,57 @@ mod tests {
         let exact = law.damage(law.y_of_damage(d0) + law.rise(0.0, 1e-4));
         assert!(exact > 0.06 && exact < 0.07);
         assert_relative_eq!(d, exact, max_relative = 1e-5);
+    }
+
+    #[test]
+    fn damage_near_an_anchor_is_the_closed_form() {
+        // α = -2.25: q = 4/13, C(q,6) = q(q-1)...(q-5)/720 = -(4·9·22·35·48·61)
+        // /(13⁶·720) = -0.02336: the series serves |u| up to
+        // (2⁻⁵⁶/0.02336)^(1/6) = 2.90e-3.
+        let near = ARTICLE.near_anchor();
+        assert_relative_eq!(near.u_max, 2.8975e-3, max_relative = 1e-3);
+        let y_a = 0.1;
+        let anchor = Anchor::at(&ARTICLE, y_a);
+        let d_a = anchor.damage;
+        assert_eq!(d_a, ARTICLE.damage(y_a));
+        for u in [
+            0.0, 1e-12, 1e-8, -3e-7, 1e-6, 2.5e-5, 1e-4, 1e-3, -2e-3, 2.89e-3,
+        ] {
+            let y = y_a * (1.0 + u);
+            let d = near.damage(&anchor, y).unwrap();
+            assert_relative_eq!(d, ARTICLE.damage(y), max_relative = 4.0 * f64::EPSILON);
+        }
+        // By hand: (1 + 1e-6)^(4/13) = 1 + (4/13) 1e-6 - (18/169) 1e-12 (+ 6.6e-20).
+        let d = near.damage(&anchor, y_a * (1.0 + 1e-6)).unwrap();
+        assert_relative_eq!(
+            d / d_a,
+            1.0 + 4.0 / 13.0 * 1e-6 - 18.0 / 169.0 * 1e-12,
+            max_relative = 1e-16
+        );
+        // Farther, or from Y = 0, the caller must use the closed form.
+        assert_eq!(near.damage(&anchor, y_a * (1.0 + 2.91e-3)), None);
+        assert_eq!(near.damage(&anchor, 0.0), None);
+        assert_eq!(near.damage(&Anchor::at(&ARTICLE, 0.0), 1e-9), None);
+        // Capped at 1 like the closed form.
+        let y_1 = ARTICLE.y_at_failure() * (1.0 - 1e-6);
+        let at_1 = Anchor::at(&ARTICLE, y_1);
+        assert_eq!(near.damage(&at_1, y_1 * (1.0 + 1e-5)), Some(1.0));
+        // α = 0 (q = 1): D = (1 + u) d_a exactly, the largest step allowed.
+        let linear = L2r {
+            alpha: 0.0,
+            ..ARTICLE
+        }
+        .near_anchor();
+        assert_eq!(linear.u_max, 0.01);
+        let half = Anchor::at(
+            &L2r {
+                alpha: 0.0,
+                ..ARTICLE
+            },
+            0.5,
+        );
+        assert_eq!(half.damage, 0.5);
+        assert_eq!(linear.damage(&half, 0.504), Some(0.504));
     }
 
     #[test]

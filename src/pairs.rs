@@ -146,6 +146,7 @@ impl PairField {
         self.damage.resize(np, 0.0);
         self.exists.resize(np, false);
         self.equivalent.resize(np, [0.0; 2]);
+        let constants = PairConstants::of(&inputs);
         self.strain
             .par_chunks_mut(PAIR_CHUNK)
             .zip(self.stress.par_chunks_mut(PAIR_CHUNK))
@@ -158,7 +159,7 @@ impl PairField {
                     for l in 0..strain_out.len() {
                         let p = k * PAIR_CHUNK + l;
                         let pair = &lattice.pairs.contacts[p];
-                        let (local, d_pair) = pair_stress(&inputs, p);
+                        let (local, d_pair) = pair_stress(&inputs, constants, p);
                         let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
                         let n = geometry.cut_normal[p];
                         let t = [-n[1], n[0]];
@@ -186,22 +187,36 @@ impl PairField {
 /// Pairs per parallel work item.
 const PAIR_CHUNK: usize = 2048;
 
+/// The factors of [`pair_stress`] that are the same for every pair: the
+/// cut's area `d t` (m²) and `E0/(1-ν)` (Pa), computed once per pass.
+#[derive(Copy, Clone, Debug)]
+struct PairConstants {
+    area: f64,
+    bulk: f64,
+}
+
+impl PairConstants {
+    fn of(inputs: &PairInputs) -> Self {
+        Self {
+            area: inputs.lattice.diameter * inputs.thickness,
+            bulk: inputs.elastic.young / (1.0 - inputs.elastic.poisson),
+        }
+    }
+}
+
 /// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
 /// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
 /// `field` (eqs. 7-10): the one formula of the pair stresses.
 #[inline]
-fn pair_stress(inputs: &PairInputs, p: usize) -> (Sym2, f64) {
+fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2, f64) {
     let PairInputs {
         lattice,
         geometry,
-        elastic,
-        thickness,
         damage,
         field,
         ..
     } = *inputs;
-    let pair = &lattice.pairs.contacts[p];
-    let (c1, c2) = (pair[0].idx(), pair[1].idx());
+    let [c1, c2] = lattice.pairs.contacts[p].map(ContactId::idx);
     let [wn, wt, wtr] = &geometry.weights[p];
     let forces = [
         field.normal[c1],
@@ -211,11 +226,10 @@ fn pair_stress(inputs: &PairInputs, p: usize) -> (Sym2, f64) {
     ];
     let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
     let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-    let area = lattice.diameter * thickness;
+    let PairConstants { area, bulk } = constants;
     let s_nn = -form(wn, &forces) / area;
     let s_nt = -form(wt, &forces) / area;
     let d_pair = 0.5 * (damage[c1] + damage[c2]);
-    let bulk = elastic.young / (1.0 - elastic.poisson);
     let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
     (Sym2::new(s_nn, s_tt, s_nt), d_pair)
 }
@@ -250,6 +264,7 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     } = inputs;
     use rayon::prelude::*;
     out.resize(lattice.pairs.len(), 0.0);
+    let constants = PairConstants::of(&inputs);
     out.par_chunks_mut(PAIR_CHUNK)
         .enumerate()
         .for_each(|(k, chunk)| {
@@ -259,7 +274,7 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
                 *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
                     -1.0
                 } else {
-                    let (stress, d_pair) = pair_stress(&inputs, p);
+                    let (stress, d_pair) = pair_stress(&inputs, constants, p);
                     equivalent_plus(&stress, d_pair, elastic.young)
                 };
             }

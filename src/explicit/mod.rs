@@ -21,6 +21,7 @@ use crate::cycle::{
     resolve_events, save_observers, Checkpoints, HistoryRow, Limits, Observer, RunError, RunResult,
     StopReason,
 };
+use crate::damage::Anchor;
 use crate::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::ids::ContactId;
 use crate::model::{Model, Peak};
@@ -103,6 +104,11 @@ pub struct DamageTracker {
     previous: Vec<f64>,
     /// Stiffness factor `1 - D` the steps use (0 broken, ≥ RESIDUAL_STIFFNESS intact).
     factors: Vec<f64>,
+    /// Each contact's last closed-form `(Y, D(Y))`, from which the steps
+    /// get D without a `pow` ([`crate::damage::NearAnchor`]); empty in
+    /// checkpoints of earlier versions (then every contact starts afresh).
+    #[serde(default)]
+    anchors: Vec<Anchor>,
     /// Scratch: `ε̄⁺` of every pair at the last evaluation between peaks.
     #[serde(skip)]
     pair_plus: Vec<f64>,
@@ -117,6 +123,7 @@ impl DamageTracker {
             strains: ContactStrains::default(),
             previous: vec![0.0; state.y.len()],
             factors: state.stiffness_factors(),
+            anchors: vec![Anchor::default(); state.y.len()],
             pair_plus: Vec::new(),
         }
     }
@@ -140,6 +147,7 @@ impl DamageTracker {
         full: bool,
     ) {
         let lattice = &model.lattice;
+        self.anchors.resize(state.y.len(), Anchor::default());
         if full {
             self.pairs
                 .evaluate_into(model.pair_inputs(state, &dynamics.field));
@@ -150,6 +158,7 @@ impl DamageTracker {
                 state,
                 &mut self.previous,
                 &mut self.factors,
+                &mut self.anchors,
                 grow,
                 |c| plus[c],
             );
@@ -162,6 +171,7 @@ impl DamageTracker {
                 state,
                 &mut self.previous,
                 &mut self.factors,
+                &mut self.anchors,
                 grow,
                 |c| {
                     mean_over_pairs(lattice, ContactId::from_usize(c), |p| {
@@ -194,30 +204,42 @@ impl DamageTracker {
 
 /// Adds the Y of the rise of `ε̄⁺ = plus(c)` of every contact since the
 /// previous evaluation, whose `ε̄^(β+1)` is `previous` (`grow = false`: only
-/// records it), and sets the stiffness factors `1 - D`.
+/// records it), and sets the stiffness factors `1 - D`. D comes from the
+/// contact's anchor while the series of [`crate::damage::NearAnchor`]
+/// holds, else from the closed form, which becomes the new anchor.
+#[allow(clippy::too_many_arguments)]
 fn grow_damage(
     model: &Model,
     state: &mut DamageState,
     previous: &mut [f64],
     factors: &mut [f64],
+    anchors: &mut [Anchor],
     grow: bool,
     plus: impl Fn(usize) -> f64 + Sync,
 ) {
     let l2r = &model.l2r;
+    let near = l2r.near_anchor();
     state
         .y
         .par_iter_mut()
         .zip(state.damage.par_iter_mut())
         .zip(previous.par_iter_mut())
         .zip(factors.par_iter_mut())
+        .zip(anchors.par_iter_mut())
         .zip(state.broken.par_iter())
         .enumerate()
         .with_min_len(1024)
-        .for_each(|(c, ((((y, d), prev), factor), broken))| {
+        .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
             let e = l2r.strain_power(plus(c));
             if grow && !*broken && *d < 1.0 && e > *prev {
                 *y += l2r.rise_of_powers(*prev, e);
-                *d = l2r.damage(*y);
+                *d = match near.damage(anchor, *y) {
+                    Some(d) => d,
+                    None => {
+                        *anchor = Anchor::at(l2r, *y);
+                        anchor.damage
+                    }
+                };
             }
             *prev = e;
             *factor = if *broken {
