@@ -85,7 +85,9 @@ impl L2r {
     pub fn strain_power(&self, e: f64) -> f64 {
         let p = self.beta + 1.0;
         let e = e.max(0.0);
-        if p == p.round() && (1.0..=16.0).contains(&p) {
+        // `p` a whole number in 1..=16 (a cast, not libm's `round`: this
+        // runs for every contact at every explicit step).
+        if (1.0..=16.0).contains(&p) && f64::from(p as u32) == p {
             // Square and multiply, the algorithm (and the bits) of powi,
             // without its library call.
             let (mut x, mut n, mut r) = (e, p as u32, 1.0);
@@ -316,6 +318,27 @@ mod tests {
         );
         assert_eq!(half.damage, 0.5);
         assert_eq!(linear.damage(&half, 0.504), Some(0.504));
+    }
+
+    #[test]
+    fn strain_power_multiplies_for_whole_exponents() {
+        // β = 4: ε̄⁵ by square and multiply, (ε̄²)² ε̄; 2e-4⁵ = 3.2e-19.
+        let e = 2e-4;
+        let p = ARTICLE.strain_power(e);
+        assert_eq!(p.to_bits(), ((e * e) * (e * e) * e).to_bits());
+        assert_relative_eq!(p, 3.2e-19, max_relative = 1e-15);
+        // Other exponents go through powf; negative strains count as 0.
+        let half = L2r {
+            beta: 3.5,
+            ..ARTICLE
+        };
+        assert_eq!(half.strain_power(e), e.powf(4.5));
+        let large = L2r {
+            beta: 16.0,
+            ..ARTICLE
+        };
+        assert_eq!(large.strain_power(e), e.powf(17.0));
+        assert_eq!(ARTICLE.strain_power(-1e-4), 0.0);
     }
 
     #[test]
