@@ -47,6 +47,10 @@ fn main() {
         let mut y = vec![0.0; factors.len()];
         let mut prev = vec![0.0; factors.len()];
         let mut dmg = vec![0.0; factors.len()];
+        // D as the steps get it: from each contact's anchor (closed form
+        // only when the anchor moves).
+        let near = model.l2r.near_anchor();
+        let mut anchors = vec![demfat::damage::Anchor::default(); factors.len()];
         for _ in 0..200 {
             let t = Instant::now();
             d.step(&model.lattice, &model.law, &factors);
@@ -62,7 +66,13 @@ fn main() {
                 let e = model.l2r.strain_power(strains.plus[c]);
                 if e > prev[c] {
                     y[c] += model.l2r.rise_of_powers(prev[c], e);
-                    dmg[c] = model.l2r.damage(y[c]);
+                    dmg[c] = match near.damage(&anchors[c], y[c]) {
+                        Some(d) => d,
+                        None => {
+                            anchors[c] = demfat::damage::Anchor::at(&model.l2r, y[c]);
+                            anchors[c].damage
+                        }
+                    };
                 }
                 prev[c] = e;
             }
@@ -104,8 +114,19 @@ fn main() {
         }
         let t_pow = t.elapsed();
         std::hint::black_box(sum);
+        // The same D from an anchor at Y = 1e-3 (the steps' way).
+        let anchor = demfat::damage::Anchor::at(&model.l2r, 1e-3);
+        let t = Instant::now();
+        let mut sum = 0.0;
+        for k in 0..200 {
+            for c in 0..factors.len() {
+                sum += near.damage(&anchor, 1e-3 * (1.0 + (c + k) as f64 * 1e-7)).unwrap_or(0.0);
+            }
+        }
+        let t_series = t.elapsed();
+        std::hint::black_box(sum);
         let per = |x: Duration| x.as_secs_f64() / 200.0 * 1e6;
-        println!("steps' kernel: pair ε̄⁺ alone {:.0} µs, contact means {:.0} µs; D(Y) of every contact {:.0} µs", per(t_lean), per(t_means), per(t_pow));
+        println!("steps' kernel: pair ε̄⁺ alone {:.0} µs, contact means {:.0} µs; D(Y) of every contact {:.0} µs closed form, {:.0} µs from an anchor", per(t_lean), per(t_means), per(t_pow), per(t_series));
         println!("of the pairs, the equivalent strains alone: {:.0} µs", per(t_eq));
         println!("per step, 1 thread: motion {:.0} µs, pairs {:.0} µs, contact averages {:.0} µs, Y and D {:.0} µs", per(t_motion), per(t_pairs), per(t_avg), per(t_y));
         std::hint::black_box(&dmg);
