@@ -66,13 +66,7 @@ fn main() {
                 let e = model.l2r.strain_power(strains.plus[c]);
                 if e > prev[c] {
                     y[c] += model.l2r.rise_of_powers(prev[c], e);
-                    dmg[c] = match near.damage(&anchors[c], y[c]) {
-                        Some(d) => d,
-                        None => {
-                            anchors[c] = demfat::damage::Anchor::at(&model.l2r, y[c]);
-                            anchors[c].damage
-                        }
-                    };
+                    dmg[c] = anchors[c].damage_at(&near, &model.l2r, y[c]);
                 }
                 prev[c] = e;
             }

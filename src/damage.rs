@@ -183,6 +183,19 @@ impl Anchor {
             damage: law.damage(y),
         }
     }
+
+    /// D at `y` of `law`: from this anchor by `near` (= `law.near_anchor()`)
+    /// while its series holds, else the closed form, which becomes the anchor.
+    #[inline]
+    pub fn damage_at(&mut self, near: &NearAnchor, law: &L2r, y: f64) -> f64 {
+        match near.damage(self, y) {
+            Some(d) => d,
+            None => {
+                *self = Self::at(law, y);
+                self.damage
+            }
+        }
+    }
 }
 
 /// Largest remainder of the series of [`NearAnchor`], relative: 2⁻⁵⁶.
@@ -302,6 +315,16 @@ mod tests {
         let y_1 = ARTICLE.y_at_failure() * (1.0 - 1e-6);
         let at_1 = Anchor::at(&ARTICLE, y_1);
         assert_eq!(near.damage(&at_1, y_1 * (1.0 + 1e-5)), Some(1.0));
+        // An anchor serves while the series holds and moves when it does not.
+        let mut moving = anchor;
+        assert_eq!(
+            moving.damage_at(&near, &ARTICLE, y_a * (1.0 + 1e-3)),
+            near.damage(&anchor, y_a * (1.0 + 1e-3)).unwrap()
+        );
+        assert_eq!(moving, anchor);
+        let far = y_a * 1.01;
+        assert_eq!(moving.damage_at(&near, &ARTICLE, far), ARTICLE.damage(far));
+        assert_eq!(moving, Anchor::at(&ARTICLE, far));
         // α = 0 (q = 1): D = (1 + u) d_a exactly, the largest step allowed.
         let linear = L2r {
             alpha: 0.0,

@@ -233,13 +233,7 @@ fn grow_damage(
             let e = l2r.strain_power(plus(c));
             if grow && !*broken && *d < 1.0 && e > *prev {
                 *y += l2r.rise_of_powers(*prev, e);
-                *d = match near.damage(anchor, *y) {
-                    Some(d) => d,
-                    None => {
-                        *anchor = Anchor::at(l2r, *y);
-                        anchor.damage
-                    }
-                };
+                *d = anchor.damage_at(&near, l2r, *y);
             }
             *prev = e;
             *factor = if *broken {
