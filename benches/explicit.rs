@@ -6,11 +6,11 @@
 //! `cargo bench --bench explicit`. Steps per second = 100 / the time shown.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
-use demfat::explicit::DamageTracker;
+use demfat::drive::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::drive::explicit::DamageTracker;
 use demfat::model::Model;
 use demfat::solver::quasi_static::QuasiStatic;
-use demfat::validate::strain_plate;
+use demfat::studies::validate::strain_plate;
 
 fn steps(c: &mut Criterion) {
     let case = strain_plate();
@@ -18,7 +18,8 @@ fn steps(c: &mut Criterion) {
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let mut state = model.initial_state();
     let peak = model.evaluate(&mut qs, &state).unwrap();
-    let dt = demfat::explicit::DEFAULT_SAFETY * demfat::explicit::critical_step(&model, 2400.0);
+    let dt = demfat::drive::explicit::DEFAULT_SAFETY
+        * demfat::drive::explicit::critical_step(&model, 2400.0);
     let load = LoadHistory {
         mean: 0.0,
         amplitude: 1.0,

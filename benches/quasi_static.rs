@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use demfat::case::Case;
 use demfat::model::Model;
 use demfat::solver::quasi_static::{QuasiStatic, Reuse};
-use demfat::validate::{simulate, strain_plate, stress_plate};
+use demfat::studies::validate::{simulate, strain_plate, stress_plate};
 
 fn setup(case: &Case) -> (Model, QuasiStatic) {
     let model = Model::from_case(case).unwrap();

@@ -5,17 +5,17 @@
 //! `cargo run --release --example explicit_profile`
 use std::time::{Duration, Instant};
 
-use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
-use demfat::pairs::{ContactStrains, PairField};
+use demfat::drive::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::laws::pairs::{ContactStrains, PairField};
 
 fn main() {
-    let case = demfat::validate::strain_plate();
+    let case = demfat::studies::validate::strain_plate();
     let model = demfat::model::Model::from_case(&case).unwrap();
     let mut qs =
         demfat::solver::quasi_static::QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let state = model.initial_state();
     let peak = model.evaluate(&mut qs, &state).unwrap();
-    let dt = 0.8 * demfat::explicit::critical_step(&model, 2400.0);
+    let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
     let load = LoadHistory {
         mean: 0.0,
         amplitude: 1.0,
@@ -50,7 +50,7 @@ fn main() {
         // D as the steps get it: from each contact's anchor (closed form
         // only when the anchor moves).
         let near = model.l2r.near_anchor();
-        let mut anchors = vec![demfat::damage::Anchor::default(); factors.len()];
+        let mut anchors = vec![demfat::laws::damage::Anchor::default(); factors.len()];
         for _ in 0..200 {
             let t = Instant::now();
             d.step(&model.lattice, &model.law, &factors);
@@ -77,7 +77,7 @@ fn main() {
         let mut sum = 0.0;
         for _ in 0..200 {
             for p in 0..pairs.stress.len() {
-                let [a, b] = demfat::pairs::equivalent_strains(&pairs.stress[p], pairs.damage[p], model.elastic.young);
+                let [a, b] = demfat::laws::pairs::equivalent_strains(&pairs.stress[p], pairs.damage[p], model.elastic.young);
                 sum += a + b;
             }
         }
@@ -87,14 +87,14 @@ fn main() {
         let mut eq = Vec::new();
         let t = Instant::now();
         for _ in 0..200 {
-            demfat::pairs::peak_equivalent_strains_into(model.pair_inputs(&state, &d.field), &mut eq);
+            demfat::laws::pairs::peak_equivalent_strains_into(model.pair_inputs(&state, &d.field), &mut eq);
         }
         let t_lean = t.elapsed();
         let t = Instant::now();
         let mut sum = 0.0;
         for _ in 0..200 {
             for c in 0..factors.len() {
-                sum += demfat::pairs::mean_over_pairs(&model.lattice, demfat::ids::ContactId::from_usize(c), |p| (eq[p] >= 0.0).then_some(eq[p]));
+                sum += demfat::laws::pairs::mean_over_pairs(&model.lattice, demfat::lattice::ids::ContactId::from_usize(c), |p| (eq[p] >= 0.0).then_some(eq[p]));
             }
         }
         let t_means = t.elapsed();
@@ -109,7 +109,7 @@ fn main() {
         let t_pow = t.elapsed();
         std::hint::black_box(sum);
         // The same D from an anchor at Y = 1e-3 (the steps' way).
-        let anchor = demfat::damage::Anchor::at(&model.l2r, 1e-3);
+        let anchor = demfat::laws::damage::Anchor::at(&model.l2r, 1e-3);
         let t = Instant::now();
         let mut sum = 0.0;
         for k in 0..200 {

@@ -18,7 +18,7 @@ fn main() {
         Some("halves") => demfat::solver::quasi_static::Split::Halves,
         Some(other) => panic!("unknown split {other}"),
     };
-    let case = demfat::validate::centre_cracked_plate(0.005, d * 1e-3);
+    let case = demfat::studies::validate::centre_cracked_plate(0.005, d * 1e-3);
     let t = Instant::now();
     let model = demfat::model::Model::from_case(&case).expect("lattice");
     let t_model = t.elapsed();

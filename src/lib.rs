@@ -1,42 +1,31 @@
 //! demfat: a discrete element simulator of fatigue damage and fatigue crack
 //! growth in quasi-brittle materials.
 //!
-//! A hexagonal lattice of discs joined by normal and tangential springs
-//! ([`lattice`], [`contact`]), a local L2R fatigue damage law on every contact
-//! ([`damage`]) driven by the equivalent strain of contact pairs ([`pairs`]),
-//! solved quasi-statically at the load peaks with a sparse Cholesky
-//! factorisation ([`solver::quasi_static`]) and integrated cycle by cycle or
-//! with adaptive jumps ([`cycle`], [`jump`]). Cracks ([`crack`]) grow where
-//! the damage-rate field puts their tips, by the energy released along a
-//! contact's damage path and the Paris law ([`growth`]); parts cut loose
-//! leave as fragments ([`fragments`]). [`kcal`] calibrates K statically,
-//! [`theory`] holds the closed-form references and [`validate`] the suite.
+//! The crate is layered; each layer uses only the ones above it in this list:
+//! - [`theory`]: the closed-form references, from the parameters alone;
+//! - [`lattice`]: the hexagonal lattice of discs, typed indices, tensors;
+//! - [`laws`]: elastic constants, the contact law, pair stresses and
+//!   equivalent strains, the L2R damage law;
+//! - [`case`]: case files, parsed strictly and validated;
+//! - [`model`]: a case's static model, boundary conditions, damage state;
+//! - [`solver`]: the sparse Cholesky solver of the quasi-static lattice;
+//! - [`fracture`]: crack tips, energy paths, Paris ruptures, fragments;
+//! - [`drive`]: the run loop and its steppers (quasi-static with jumps,
+//!   explicit dynamics);
+//! - [`io`]: the outputs (CSV, summary, VTK, figures);
+//! - [`runner`]: a case run end to end into an output folder;
+//! - [`studies`]: validation suite, sweeps, K-calibration.
 //!
 //! Units are SI everywhere (m, Pa, N, s); tension is positive.
 
-pub mod boundary;
 pub mod case;
-pub mod contact;
-pub mod crack;
-pub mod cycle;
-pub mod damage;
-pub mod explicit;
-pub mod fragments;
-pub mod growth;
-pub mod ids;
-pub mod jump;
-pub mod kcal;
+pub mod drive;
+pub mod fracture;
+pub mod io;
 pub mod lattice;
-pub mod material;
+pub mod laws;
 pub mod model;
-pub mod output;
-pub mod pairs;
-pub mod plot;
 pub mod runner;
 pub mod solver;
-pub mod state;
-pub mod sweep;
-pub mod tensor;
+pub mod studies;
 pub mod theory;
-pub mod validate;
-pub mod vtk;

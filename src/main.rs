@@ -101,8 +101,8 @@ fn main() -> ExitCode {
             Err(e) => input_error(&case, &e.to_string()),
         },
         Command::Validate { full, report } => {
-            let checks = demfat::validate::run_suite(full, &mut std::io::stdout());
-            if let Err(e) = demfat::validate::report::write(&report, &checks, full) {
+            let checks = demfat::studies::validate::run_suite(full, &mut std::io::stdout());
+            if let Err(e) = demfat::studies::validate::report::write(&report, &checks, full) {
                 eprintln!("error: {}: cannot write the report: {e}", report.display());
                 return ExitCode::from(2);
             }
@@ -183,7 +183,7 @@ fn sweep(
     out: &std::path::Path,
     jobs: Option<usize>,
 ) -> ExitCode {
-    use demfat::sweep;
+    use demfat::studies::sweep;
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) => return input_error(path, &format!("cannot read the case file: {e}")),
@@ -245,15 +245,15 @@ fn kcal(path: &std::path::Path, out: &std::path::Path) -> ExitCode {
         Ok(c) => c,
         Err(e) => return input_error(path, &e.to_string()),
     };
-    let rows = match demfat::kcal::calibrate(&case) {
+    let rows = match demfat::studies::kcal::calibrate(&case) {
         Ok(rows) => rows,
-        Err(demfat::kcal::KcalError::Input(msg)) => return input_error(path, &msg),
+        Err(demfat::studies::kcal::KcalError::Input(msg)) => return input_error(path, &msg),
         Err(e) => {
             eprintln!("error: {}: {}", path.display(), e);
             return ExitCode::from(1);
         }
     };
-    match demfat::output::write_kcal(&out.join("kcal.csv"), &rows) {
+    match demfat::io::outputs::write_kcal(&out.join("kcal.csv"), &rows) {
         Ok(()) => {
             for r in &rows {
                 println!(

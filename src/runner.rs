@@ -6,12 +6,12 @@ use std::sync::atomic::AtomicBool;
 use serde_json::json;
 
 use crate::case::{Case, Factorisation, SolverKind};
-use crate::cycle::{self, Observer, RunError, RunResult, RunSettings};
-use crate::explicit::{self, integrator::Damping, ExplicitSettings};
+use crate::drive::explicit::{self, integrator::Damping, ExplicitSettings};
+use crate::drive::run_loop::{Observer, RunError, RunResult, RunSettings};
+use crate::io::outputs::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
+use crate::io::vtk::VtkSeries;
 use crate::model::Model;
-use crate::output::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::solver::quasi_static::{QuasiStatic, Reuse};
-use crate::vtk::VtkSeries;
 
 /// Why a case could not be run.
 #[derive(Debug, thiserror::Error)]
@@ -56,7 +56,7 @@ struct CheckpointFile {
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum Saved {
-    QuasiStatic(Box<crate::cycle::DriverCheckpoint>),
+    QuasiStatic(Box<crate::drive::run_loop::DriverCheckpoint>),
     Explicit(Box<explicit::ExplicitCheckpoint>),
 }
 
@@ -270,12 +270,18 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
                 None => None,
             };
             let mut sink = opts.out.map(|dir| {
-                checkpoint_sink(dir, &case_value, |cp: &cycle::DriverCheckpoint| {
-                    Saved::QuasiStatic(Box::new(cp.clone()))
-                })
+                checkpoint_sink(
+                    dir,
+                    &case_value,
+                    |cp: &crate::drive::run_loop::DriverCheckpoint| {
+                        Saved::QuasiStatic(Box::new(cp.clone()))
+                    },
+                )
             });
-            let checkpoints = sink.as_mut().map(|sink| cycle::Checkpoints { every, sink });
-            cycle::run_from(
+            let checkpoints = sink
+                .as_mut()
+                .map(|sink| crate::drive::run_loop::Checkpoints { every, sink });
+            crate::drive::run_loop::run_from(
                 &model,
                 &mut solver,
                 &run_settings,
@@ -296,12 +302,14 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
                     Saved::Explicit(Box::new(cp.clone()))
                 })
             });
-            let checkpoints = sink.as_mut().map(|sink| cycle::Checkpoints { every, sink });
+            let checkpoints = sink
+                .as_mut()
+                .map(|sink| crate::drive::run_loop::Checkpoints { every, sink });
             explicit::run(
                 &model,
                 &mut solver,
                 &explicit_settings(case, &model)?,
-                &cycle::Limits {
+                &crate::drive::run_loop::Limits {
                     max_cycles: case.stop.max_cycles,
                     stiffness_stop: case.stop.stiffness_ratio,
                     crack_stop: case.stop.crack_length,
@@ -323,10 +331,10 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         v.finish(&model)?;
     }
     if let (Some(dir), true) = (opts.out, case.output.plots) {
-        crate::plot::run_plots(dir, case, &result.history, &result.ruptures)?;
+        crate::io::plot::run_plots(dir, case, &result.history, &result.ruptures)?;
         let last = result.cycles();
         if !map_cycles.contains(&last) {
-            crate::plot::map::write_damage_map(
+            crate::io::plot::map::write_damage_map(
                 &dir.join(format!("damage_map_{last:06}.png")),
                 &model.lattice,
                 &result.state,

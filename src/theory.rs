@@ -9,7 +9,7 @@
 //! - Imposed stress σ0: `ε̄ = σ0/(E0 (1-D))`, so
 //!   `dN = D^(-α) (1-D)^(β+1) dD (β+1) / (C (σ0/E0)^(β+1) g(R))`.
 
-use crate::damage::{L2r, LoadRatio};
+use crate::laws::damage::{L2r, LoadRatio};
 
 /// `g(R)` of the uniaxial cycle (see the module docs).
 pub fn ratio_factor(law: &L2r, ratio: LoadRatio) -> f64 {

@@ -2,10 +2,10 @@
 //! forces, and the sparse Cholesky solves the reduced system.
 
 use approx::assert_relative_eq;
-use demfat::boundary::{Control, DofMap, Slot};
-use demfat::contact::{gather, ContactFrame, ContactLaw};
 use demfat::lattice::{Lattice, PlateSpec};
-use demfat::material::{Elastic, Springs};
+use demfat::laws::contact::{gather, ContactFrame, ContactLaw};
+use demfat::laws::material::{Elastic, Springs};
+use demfat::model::boundary::{Control, DofMap, Slot};
 use demfat::solver::quasi_static::{QuasiStatic, Split};
 
 fn setup(control: Control) -> (Lattice, ContactLaw, QuasiStatic, Vec<f64>) {
@@ -57,7 +57,7 @@ fn gradient(l: &Lattice, law: &ContactLaw, factors: &[f64], u: &[f64]) -> Vec<f6
     let mut g = vec![0.0; u.len()];
     for c in 0..l.contacts.len() {
         let frame = ContactFrame {
-            n: l.contacts.normal(demfat::ids::ContactId(c as u32)),
+            n: l.contacts.normal(demfat::lattice::ids::ContactId(c as u32)),
             radius: l.radius(),
         };
         let (i, j) = (l.contacts.i[c].idx(), l.contacts.j[c].idx());
@@ -180,8 +180,8 @@ fn platen_carries_the_total_force() {
     // top-row reaction of the solution equals it.
     let (l, law, mut solver, factors) = setup(Control::Stress);
     let u = solver.solve(&l, &law, &factors).unwrap();
-    let field = demfat::contact::ContactField::evaluate(&l, &law, &factors, &u);
-    let reaction = demfat::boundary::top_reaction(&l, &field);
+    let field = demfat::laws::contact::ContactField::evaluate(&l, &law, &factors, &u);
+    let reaction = demfat::model::boundary::top_reaction(&l, &field);
     assert_relative_eq!(
         reaction,
         1e6 * l.carrying_width() * 0.002,

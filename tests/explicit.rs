@@ -4,7 +4,7 @@
 use std::process::Command;
 
 use demfat::case::Case;
-use demfat::explicit::integrator::{Damping, Dynamics, LoadHistory};
+use demfat::drive::explicit::integrator::{Damping, Dynamics, LoadHistory};
 use demfat::model::Model;
 use demfat::solver::quasi_static::QuasiStatic;
 
@@ -31,14 +31,15 @@ fn stable_step_of_the_article_plate() {
     // SPEC §6: at d = 2 mm and ρ = 2400 the lattice's ω_max is 4.54e6 rad/s.
     let case = bundled("uncracked_plate.toml");
     let model = Model::from_case(&case).unwrap();
-    let w = demfat::explicit::stable::max_frequency(&model.lattice, &model.law, 2400.0, 0.002);
+    let w =
+        demfat::drive::explicit::stable::max_frequency(&model.lattice, &model.law, 2400.0, 0.002);
     assert!((w / 4.54e6 - 1.0).abs() < 0.005, "ω_max = {w}");
     // ω_max scales with 1/d (kn ∝ t = d, m ∝ d³).
     let mut coarse = case.clone();
     coarse.geometry.diameter = 0.004;
     coarse.geometry.thickness = 0.004;
     let m4 = Model::from_case(&coarse).unwrap();
-    let w4 = demfat::explicit::stable::max_frequency(&m4.lattice, &m4.law, 2400.0, 0.004);
+    let w4 = demfat::drive::explicit::stable::max_frequency(&m4.lattice, &m4.law, 2400.0, 0.004);
     assert!((w / w4 - 2.0).abs() < 0.02, "{w} / {w4}");
 }
 
@@ -84,7 +85,7 @@ fn energy_is_conserved_without_damping_and_damage() {
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let state = model.initial_state();
     let peak = model.evaluate(&mut qs, &state).unwrap();
-    let limit = demfat::explicit::critical_step(&model, 2400.0);
+    let limit = demfat::drive::explicit::critical_step(&model, 2400.0);
     let still = LoadHistory {
         mean: 0.0,
         amplitude: 0.0,
@@ -156,8 +157,8 @@ fn explicit_follows_the_quasi_static_stiffness_curve() {
     let explicit = bundled("explicit_small_plate.toml");
     let mut quasi = explicit.clone();
     quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
-    let ex = demfat::validate::simulate(&explicit);
-    let qs = demfat::validate::simulate(&quasi);
+    let ex = demfat::studies::validate::simulate(&explicit);
+    let qs = demfat::studies::validate::simulate(&quasi);
     assert_eq!(ex.history.len(), 7);
     assert_eq!(qs.history.len(), 7);
     for (a, b) in ex.history.iter().zip(&qs.history) {
@@ -187,9 +188,9 @@ fn explicit_and_quasi_static_break_the_same_contacts_in_the_same_order() {
     let explicit = bundled("explicit_cracked_plate.toml");
     let mut quasi = explicit.clone();
     quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
-    let ex = demfat::validate::simulate(&explicit);
-    let qs = demfat::validate::simulate(&quasi);
-    let order = |r: &demfat::cycle::RunResult| -> Vec<(u64, usize)> {
+    let ex = demfat::studies::validate::simulate(&explicit);
+    let qs = demfat::studies::validate::simulate(&quasi);
+    let order = |r: &demfat::drive::run_loop::RunResult| -> Vec<(u64, usize)> {
         r.ruptures
             .iter()
             .map(|e| (e.cycle, e.contact.idx()))
@@ -281,8 +282,8 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     // Checkpoints every 10 cycles of the cracked plate; resuming from cycles
     // 60 and 70 (before and after the first ruptures at 69) gives the
     // history and ruptures of the uninterrupted run.
-    use demfat::cycle::{Checkpoints, Limits};
-    use demfat::explicit::ExplicitCheckpoint;
+    use demfat::drive::explicit::ExplicitCheckpoint;
+    use demfat::drive::run_loop::{Checkpoints, Limits};
     use std::sync::atomic::AtomicBool;
     let case = bundled("explicit_cracked_plate.toml");
     let model = Model::from_case(&case).unwrap();
@@ -296,7 +297,7 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     let run = |checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
                resume: Option<ExplicitCheckpoint>| {
         let mut solver = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
-        demfat::explicit::run(
+        demfat::drive::explicit::run(
             &model,
             &mut solver,
             &settings,
@@ -357,7 +358,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
         normal: 0.01,
         tangential: 0.01,
     };
-    let dt = 0.8 * demfat::explicit::critical_step(&model, 2400.0);
+    let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
     let mut d = Dynamics::new(
         &model.lattice,
         qs.dofs(),
@@ -369,7 +370,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
         dt,
     );
     let (mut full_state, mut lean_state) = (state.clone(), state.clone());
-    let mut full = demfat::explicit::DamageTracker::new(&state);
+    let mut full = demfat::drive::explicit::DamageTracker::new(&state);
     let mut lean = full.clone();
     let factors = full.factors().to_vec();
     d.field

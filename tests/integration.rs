@@ -3,7 +3,7 @@
 use std::process::Command;
 
 use approx::assert_relative_eq;
-use demfat::validate::{simulate, strain_plate};
+use demfat::studies::validate::{simulate, strain_plate};
 
 mod common;
 use common::{interrupt_once, run_cli_args};
@@ -147,7 +147,7 @@ fn jumps_land_on_max_cycles() {
     case.stop.stiffness_ratio = None;
     let result = simulate(&case);
     assert_eq!(result.cycles(), 77);
-    assert_eq!(result.stop, demfat::cycle::StopReason::MaxCycles);
+    assert_eq!(result.stop, demfat::drive::run_loop::StopReason::MaxCycles);
     assert!(result.solves < 77);
 }
 
@@ -182,7 +182,7 @@ fn initial_centre_crack_is_cut_and_measured() {
     // 80 x 120 mm, d = 4 mm, a0 = 10 mm: the contacts across the mid-height
     // gap within 10 mm of the centre start broken, the crack length reads a0,
     // and the cracked plate is more compliant than the uncracked one.
-    let mut case = demfat::validate::stress_plate();
+    let mut case = demfat::studies::validate::stress_plate();
     case.geometry.height = 0.12;
     case.geometry.diameter = 0.004;
     case.geometry.thickness = 0.004;
@@ -205,13 +205,16 @@ fn initial_centre_crack_is_cut_and_measured() {
 
 #[test]
 fn stops_at_the_crack_length() {
-    let mut case = demfat::validate::stress_plate();
+    let mut case = demfat::studies::validate::stress_plate();
     case.geometry.diameter = 0.004;
     case.geometry.thickness = 0.004;
     case.geometry.crack_half_length = Some(0.01);
     case.stop.crack_length = Some(0.01);
     let result = simulate(&case);
-    assert_eq!(result.stop, demfat::cycle::StopReason::CrackLength);
+    assert_eq!(
+        result.stop,
+        demfat::drive::run_loop::StopReason::CrackLength
+    );
     assert_eq!(result.cycles(), 0);
 }
 
@@ -533,7 +536,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
     // instead, or the correction rebuilt in other groups, the last bits
     // differ).
     use demfat::case::{Case, Factorisation};
-    use demfat::cycle::{run_from, Checkpoints, DriverCheckpoint};
+    use demfat::drive::run_loop::{run_from, Checkpoints, DriverCheckpoint};
     use demfat::model::Model;
     use demfat::solver::quasi_static::{QuasiStatic, Reuse};
     use std::sync::atomic::AtomicBool;

@@ -2,14 +2,14 @@
 //! of SPEC §1-2.
 
 use approx::assert_relative_eq;
-use demfat::boundary::{Control, DofMap};
-use demfat::contact::{ContactField, ContactLaw};
-use demfat::ids::ContactId;
+use demfat::lattice::ids::ContactId;
+use demfat::lattice::tensor::Sym2;
 use demfat::lattice::{Lattice, PlateSpec};
-use demfat::material::{Elastic, Springs};
-use demfat::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
+use demfat::laws::contact::{ContactField, ContactLaw};
+use demfat::laws::material::{Elastic, Springs};
+use demfat::laws::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
+use demfat::model::boundary::{Control, DofMap};
 use demfat::solver::quasi_static::QuasiStatic;
-use demfat::tensor::Sym2;
 
 /// The affine field u = (ε + ω) x with the particles turning by ω.
 fn affine(l: &Lattice, strain: Sym2, spin: f64) -> Vec<f64> {

@@ -2,7 +2,7 @@
 //! `demfat validate --full` adds d = 1 mm and the d = 2 mm jump check.
 
 use approx::assert_relative_eq;
-use demfat::validate::{self, Check, Gate};
+use demfat::studies::validate::{self, Check, Gate};
 
 fn assert_gates_pass(checks: &[Check]) {
     assert!(

@@ -12,11 +12,11 @@ pub mod raw;
 
 use serde::Serialize;
 
-use crate::boundary::Control;
-use crate::damage::{L2r, LoadRatio};
-use crate::jump::JumpParams;
+use crate::drive::jump::JumpParams;
 use crate::lattice::PlateSpec;
-use crate::material::Elastic;
+use crate::laws::damage::{L2r, LoadRatio};
+use crate::laws::material::Elastic;
+use crate::model::boundary::Control;
 
 pub use raw::{Factorisation, SolverKind};
 

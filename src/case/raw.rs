@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::boundary::Control;
+use crate::model::boundary::Control;
 
 /// `[geometry]`.
 #[derive(Debug, Clone, Deserialize, Serialize)]

@@ -34,10 +34,10 @@ use super::ordering::nested_dissection;
 use super::pcg;
 use super::projection::{Projection, Reach, SimplicialView, SupernodalView, Supernodes};
 use super::substructure::{HalfReaches, Halves, NotPositive};
-use crate::boundary::{DofMap, Slot};
-use crate::contact::{dof_indices, ContactFrame, ContactLaw};
-use crate::ids::ParticleId;
+use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
+use crate::laws::contact::{dof_indices, ContactFrame, ContactLaw};
+use crate::model::boundary::{DofMap, Slot};
 
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,0 +1,384 @@
+//! Fatigue crack growth coupled to damage (SPEC §5, article §5): crack tips
+//! found from the damage rate field, the energy released along a contact's
+//! damage path, ΔK from it, and the Paris-law rupture criterion.
+//!
+//! - A contact is a **tip** when it shares a particle with a broken contact
+//!   and its dD/dN over the last step is the largest among the intact
+//!   contacts whose midpoints lie within 2d of its own.
+//! - Energy path: between two solved peaks a and b a contact adds
+//!   `g = |dn_a N_b - dn_b N_a|/2 + |dt_a T_b - dt_b T_a|/2`, summed from its
+//!   last reset. The state at which a contact reaches D = 1 is solved with
+//!   that contact at zero stiffness (the jump controller lands on it), so the
+//!   last triangle is the closing term `max(N_last, 0) max(dn_1, 0)/2`.
+//! - `ΔG = Σ g / (t da)`, `da = (d/2) cos ψ`, ψ between the principal
+//!   direction of the tip's stress and the normal of the crack's rows;
+//!   `ΔK = sqrt(E0 ΔG)` (G_min = 0 for R ≤ 0).
+//! - A tip at D = 1 breaks when `c ΔK^m N_c ≥ da`, N_c the cycles since the
+//!   last rupture of a contact sharing a particle with it (since cycle 0 at
+//!   first). A contact at D = 1 that is not a tip, or fails the criterion,
+//!   is reset to D = 0 and regains its stiffness.
+
+use crate::case::Paris;
+use crate::lattice::ids::ContactId;
+use crate::laws::contact::ContactField;
+use crate::laws::damage::L2r;
+use crate::laws::pairs::{contact_stress, PairField};
+use crate::model::state::DamageState;
+use crate::model::Model;
+
+/// One contact rupture (a row of `events.csv`).
+#[derive(Copy, Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Rupture {
+    /// Cycle of the rupture.
+    pub cycle: u64,
+    /// The contact.
+    pub contact: ContactId,
+    /// Midpoint x, m.
+    pub x: f64,
+    /// Midpoint y, m.
+    pub y: f64,
+    /// Crack length after the rupture, m.
+    pub crack_length: f64,
+    /// Energy release rate range ΔG, J/m².
+    pub delta_g: f64,
+    /// Stress intensity range ΔK, Pa·√m.
+    pub delta_k: f64,
+    /// Paris rate `c ΔK^m`, m/cycle.
+    pub dadn: f64,
+}
+
+/// What the contacts at D = 1 led to.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Resolution {
+    /// Contacts that broke.
+    pub ruptures: Vec<Rupture>,
+    /// Contacts reset to D = 0.
+    pub resets: usize,
+    /// A tip whose K_max reached the toughness: unstable fracture.
+    pub unstable: bool,
+}
+
+impl Resolution {
+    /// True when the state changed.
+    pub fn changed(&self) -> bool {
+        !self.ruptures.is_empty() || self.resets > 0
+    }
+}
+
+/// Crack-growth state of every contact.
+#[derive(Clone, Debug)]
+pub struct Growth {
+    paris: Paris,
+    /// Σ g of each contact since its last reset, J.
+    pub energy: Vec<f64>,
+    /// Cycle of the last rupture of a contact sharing a particle with each.
+    pub since: Vec<u64>,
+    /// The previous solved peak's contact field.
+    previous: Option<ContactField>,
+    /// Contacts reset since the previous peak: their path restarts.
+    restart: Vec<bool>,
+    /// Pair fields of the latest peak and of the one before it: a tip's
+    /// principal direction is read before the step that took it to D = 1
+    /// (at D = 1 its pairs carry only their other contact's force).
+    latest_pairs: Option<PairField>,
+    earlier_pairs: Option<PairField>,
+}
+
+/// What of [`Growth`] a checkpoint must keep: the rest is the current
+/// peak's field and pairs, which a resumed run solves again.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct GrowthCheckpoint {
+    energy: Vec<f64>,
+    since: Vec<u64>,
+    restart: Vec<bool>,
+    earlier_pairs: Option<PairField>,
+}
+
+impl Growth {
+    /// The state to checkpoint, taken right after the current peak was
+    /// accumulated.
+    pub fn checkpoint(&self) -> GrowthCheckpoint {
+        GrowthCheckpoint {
+            energy: self.energy.clone(),
+            since: self.since.clone(),
+            restart: self.restart.clone(),
+            earlier_pairs: self.earlier_pairs.clone(),
+        }
+    }
+
+    /// Rebuilds the state of [`Self::checkpoint`] with the re-solved
+    /// current peak (`field`, `pairs`).
+    pub fn restore(
+        paris: Paris,
+        cp: GrowthCheckpoint,
+        field: &ContactField,
+        pairs: &PairField,
+    ) -> Self {
+        Self {
+            paris,
+            energy: cp.energy,
+            since: cp.since,
+            previous: Some(field.clone()),
+            restart: cp.restart,
+            latest_pairs: Some(pairs.clone()),
+            earlier_pairs: cp.earlier_pairs,
+        }
+    }
+
+    /// No energy yet, every N_c counted from cycle 0.
+    pub fn new(paris: Paris, contacts: usize) -> Self {
+        Self {
+            paris,
+            energy: vec![0.0; contacts],
+            since: vec![0; contacts],
+            previous: None,
+            restart: vec![false; contacts],
+            latest_pairs: None,
+            earlier_pairs: None,
+        }
+    }
+
+    /// Adds the triangle between the previous peak and this one (`field`,
+    /// `pairs`) to every intact contact's energy path.
+    pub fn accumulate(&mut self, state: &DamageState, field: &ContactField, pairs: &PairField) {
+        self.earlier_pairs = self.latest_pairs.replace(pairs.clone());
+        if let Some(a) = &self.previous {
+            for c in 0..self.energy.len() {
+                if state.broken[c] || self.restart[c] {
+                    continue;
+                }
+                self.energy[c] += 0.5
+                    * (a.dn[c] * field.normal[c] - field.dn[c] * a.normal[c]).abs()
+                    + 0.5 * (a.dt[c] * field.shear[c] - field.dt[c] * a.shear[c]).abs();
+            }
+        }
+        self.restart.iter_mut().for_each(|r| *r = false);
+        self.previous = Some(field.clone());
+    }
+
+    /// dD/dN of every contact over a step of `cycles` cycles, from its
+    /// damage `before` and its Y `after` the step: the law's own increment,
+    /// not capped at D = 1. (With the cap, the contact that reaches D = 1
+    /// shows only `1 - D_before`, which can be a hundredth of its real rate;
+    /// a neighbour at lower D then has the larger dD/dN, the tip is not a
+    /// tip and is reset, and the crack waits for it to damage again.)
+    pub fn damage_rates(l2r: &L2r, before: &[f64], after: &[f64], cycles: u64) -> Vec<f64> {
+        before
+            .iter()
+            .zip(after)
+            .map(|(d, y)| ((l2r.damage_uncapped(*y) - d) / cycles as f64).max(0.0))
+            .collect()
+    }
+
+    /// Whether contact `c` is a crack tip for the damage rates `rate_d` (dD/dN).
+    pub fn is_tip(model: &Model, state: &DamageState, rate_d: &[f64], c: ContactId) -> bool {
+        let l = &model.lattice;
+        if !l.neighbours(c).any(|k| state.broken[k.idx()]) {
+            return false;
+        }
+        l.contacts_within(c, 2.0 * l.diameter)
+            .into_iter()
+            .filter(|k| !state.broken[k.idx()])
+            .all(|k| rate_d[k.idx()] <= rate_d[c.idx()])
+    }
+
+    /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
+    /// Paris criterion break, all others are reset.
+    pub fn resolve(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        cycle: u64,
+        rate_d: &[f64],
+    ) -> Resolution {
+        let l = &model.lattice;
+        let at_one: Vec<ContactId> = (0..state.damage.len())
+            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+            .map(ContactId::from_usize)
+            .collect();
+        let tips: Vec<bool> = at_one
+            .iter()
+            .map(|&c| Self::is_tip(model, state, rate_d, c))
+            .collect();
+        let mut out = Resolution::default();
+        let mut broke = Vec::new();
+        for (&c, &tip) in at_one.iter().zip(&tips) {
+            let k = c.idx();
+            let mut breaks = false;
+            if tip {
+                let pairs = self.earlier_pairs.as_ref().or(self.latest_pairs.as_ref());
+                let cos_psi = pairs
+                    .and_then(|p| contact_stress(l, p, c))
+                    .map(|s| s.principal().angle.sin().abs())
+                    .unwrap_or(1.0)
+                    .max(1e-6);
+                let da = 0.5 * l.diameter * cos_psi;
+                let delta_g = self.energy[k] / (model.thickness * da);
+                let delta_k = (model.elastic.young * delta_g).sqrt();
+                let dadn = self.paris.c * delta_k.powf(self.paris.m);
+                let n_c = cycle.saturating_sub(self.since[k]) as f64;
+                let k_max = match model.ratio.value() {
+                    r if r > 0.0 => delta_k / (1.0 - r),
+                    _ => delta_k,
+                };
+                if self.paris.toughness.is_some_and(|kc| k_max >= kc) {
+                    out.unstable = true;
+                }
+                let above_threshold = self.paris.threshold.is_none_or(|th| delta_k >= th);
+                if above_threshold && dadn * n_c >= da {
+                    breaks = true;
+                    let m = l.midpoint(c);
+                    broke.push((c, m, delta_g, delta_k, dadn));
+                }
+            }
+            if breaks {
+                state.broken[k] = true;
+            } else {
+                state.set_y(&model.l2r, k, 0.0);
+                self.energy[k] = 0.0;
+                self.restart[k] = true;
+                out.resets += 1;
+            }
+        }
+        for (c, _, _, _, _) in &broke {
+            for n in l.neighbours(*c) {
+                self.since[n.idx()] = cycle;
+            }
+        }
+        let crack_length = model.crack_length(state);
+        out.ruptures = broke
+            .into_iter()
+            .map(|(contact, m, delta_g, delta_k, dadn)| Rupture {
+                cycle,
+                contact,
+                x: m[0],
+                y: m[1],
+                crack_length,
+                delta_g,
+                delta_k,
+                dadn,
+            })
+            .collect();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::studies::validate::centre_cracked_plate;
+    use approx::assert_relative_eq;
+
+    const PARIS: Paris = Paris {
+        c: 3e-10,
+        m: 1.03,
+        threshold: None,
+        toughness: None,
+    };
+
+    fn field(dn: f64, n: f64, dt: f64, t: f64) -> ContactField {
+        ContactField {
+            dn: vec![dn],
+            dt: vec![dt],
+            normal: vec![n],
+            shear: vec![t],
+        }
+    }
+
+    #[test]
+    fn energy_path_adds_the_triangles_of_its_peaks() {
+        // a = (1 um, 10 N), b = (2 um, 5 N): |1e-6 * 5 - 2e-6 * 10| / 2 = 7.5e-6 J;
+        // tangential a = (1 um, 1 N), b = (3 um, 2 N): |2e-6 - 3e-6| / 2 = 0.5e-6 J.
+        let mut g = Growth::new(PARIS, 1);
+        let state = DamageState::undamaged(1);
+        let pairs = PairField::default();
+        g.accumulate(&state, &field(1e-6, 10.0, 1e-6, 1.0), &pairs);
+        assert_eq!(g.energy[0], 0.0);
+        g.accumulate(&state, &field(2e-6, 5.0, 3e-6, 2.0), &pairs);
+        assert_relative_eq!(g.energy[0], 8.0e-6, max_relative = 1e-12);
+        // A reset contact restarts its path at the next peak.
+        g.restart[0] = true;
+        g.energy[0] = 0.0;
+        g.accumulate(&state, &field(9e-6, 1.0, 0.0, 0.0), &pairs);
+        assert_eq!(g.energy[0], 0.0);
+        g.accumulate(&state, &field(9e-6, 0.0, 0.0, 0.0), &pairs);
+        assert_relative_eq!(g.energy[0], 4.5e-6, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn damage_rates_are_not_cut_at_failure() {
+        // α = -2.25: D = (3.25 Y)^(1/3.25). A contact at D = 0.99 whose Y
+        // after one cycle corresponds to D = 1.1 has dD/dN = 0.11 (capped:
+        // 0.01); one going from D = 0.2 to 0.5 has 0.3 in one cycle and 0.15
+        // over two; a contact reset to D = 0 keeps a rate ≥ 0.
+        let l2r = L2r {
+            alpha: -2.25,
+            beta: 4.0,
+            c: 5e16,
+        };
+        let y = |d: f64| d.powf(3.25) / 3.25;
+        let r = Growth::damage_rates(&l2r, &[0.99, 0.2, 0.3], &[y(1.1), y(0.5), 0.0], 1);
+        assert_relative_eq!(r[0], 0.11, max_relative = 1e-12);
+        assert_relative_eq!(r[1], 0.3, max_relative = 1e-12);
+        assert_eq!(r[2], 0.0);
+        let two = Growth::damage_rates(&l2r, &[0.2], &[y(0.5)], 2);
+        assert_relative_eq!(two[0], 0.15, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn a_tip_breaks_when_paris_has_had_its_cycles_and_resets_otherwise() {
+        // d = 4 mm plate, a0 = 10 mm. The crossing contact just beyond the right
+        // tip is a tip when its rate is the largest within 2d.
+        let mut case = centre_cracked_plate(0.010, 0.004);
+        case.paris = Some(PARIS);
+        let model = Model::from_case(&case).unwrap();
+        let l = &model.lattice;
+        let state = model.initial_state();
+        let tip = (0..l.contacts.len())
+            .map(ContactId::from_usize)
+            .filter(|&c| model.crack.crosses(l, c) && !state.broken[c.idx()])
+            .filter(|&c| l.midpoint(c)[0] > model.crack.centre_x)
+            .min_by(|a, b| l.midpoint(*a)[0].total_cmp(&l.midpoint(*b)[0]))
+            .unwrap();
+        let mut rate = vec![0.01; l.contacts.len()];
+        rate[tip.idx()] = 0.1;
+        assert!(Growth::is_tip(&model, &state, &rate, tip));
+        let far = ContactId(0);
+        assert!(
+            !Growth::is_tip(&model, &state, &rate, far),
+            "no broken neighbour"
+        );
+        // ΔG = E / (t da) with t = d = 4 mm, da = d/2 (no pair field: cos ψ = 1);
+        // energy 8e-6 J: ΔG = 1 J/m², ΔK = sqrt(3e10) = 1.732e5, c ΔK^m = 3e-10 ΔK^1.03,
+        // Paris time da / (c ΔK^m).
+        let energy = 8e-6;
+        let delta_k = (30e9f64 * 1.0).sqrt();
+        let dadn = 3e-10 * delta_k.powf(1.03);
+        let paris_cycles = 0.002 / dadn;
+        for (cycle, breaks) in [
+            ((paris_cycles * 0.9) as u64, false),
+            (paris_cycles.ceil() as u64, true),
+        ] {
+            let mut g = Growth::new(PARIS, l.contacts.len());
+            g.energy[tip.idx()] = energy;
+            let mut s = state.clone();
+            s.set_y(&model.l2r, tip.idx(), model.l2r.y_at_failure());
+            let res = g.resolve(&model, &mut s, cycle, &rate);
+            assert_eq!(s.broken[tip.idx()], breaks, "cycle {cycle}");
+            if breaks {
+                assert_eq!(res.ruptures.len(), 1);
+                assert_relative_eq!(res.ruptures[0].delta_g, 1.0, max_relative = 1e-12);
+                assert_relative_eq!(res.ruptures[0].delta_k, delta_k, max_relative = 1e-12);
+                assert_relative_eq!(res.ruptures[0].dadn, dadn, max_relative = 1e-12);
+                // The crack grew by one contact: a0 + d/2.
+                assert_relative_eq!(res.ruptures[0].crack_length, 0.012, max_relative = 1e-9);
+                // N_c restarts for the contacts around it.
+                assert!(l.neighbours(tip).all(|n| g.since[n.idx()] == cycle));
+            } else {
+                assert_eq!(res.resets, 1);
+                assert_eq!(s.damage[tip.idx()], 0.0);
+                assert_eq!(g.energy[tip.idx()], 0.0);
+            }
+        }
+    }
+}

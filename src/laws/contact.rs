@@ -1,0 +1,300 @@
+//! The contact law (SPEC §1): kinematics, forces, energy and stiffness of one
+//! contact between discs `i` and `j`.
+//!
+//! With the unit normal `n` from i to j and tangent `t = (-n_y, n_x)`:
+//! `dn = (u_j - u_i)·n`, `dt = (u_j - u_i)·t - r (θ_i + θ_j)`.
+//! The potential is `½ kn (1-D) dn² + ½ kt (1-D) dt²`; the normal force is
+//! `N = kn (1-D) dn` (tension positive) and the shear force `T = kt (1-D) dt`.
+//! Both are linear in the six DOF `q = (ux_i, uy_i, θ_i, ux_j, uy_j, θ_j)`:
+//! `dn = Bn·q`, `dt = Bt·q`, so the gradient of the potential is
+//! `N Bn + T Bt` and its Hessian `(1-D)(kn Bn Bnᵀ + kt Bt Btᵀ)`.
+
+use crate::laws::material::Springs;
+
+/// Six DOF of a contact: `(ux_i, uy_i, θ_i, ux_j, uy_j, θ_j)`, m and rad.
+pub type ContactDofs = [f64; 6];
+
+/// Geometry of one contact: its unit normal (i→j) and the disc radius, m.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ContactFrame {
+    /// Unit normal from i to j.
+    pub n: [f64; 2],
+    /// Disc radius r, m.
+    pub radius: f64,
+}
+
+impl ContactFrame {
+    /// Tangent `t = (-n_y, n_x)`.
+    #[inline]
+    pub fn tangent(&self) -> [f64; 2] {
+        [-self.n[1], self.n[0]]
+    }
+
+    /// `Bn` with `dn = Bn·q`.
+    #[inline]
+    pub fn b_normal(&self) -> ContactDofs {
+        let [nx, ny] = self.n;
+        [-nx, -ny, 0.0, nx, ny, 0.0]
+    }
+
+    /// `Bt` with `dt = Bt·q`.
+    #[inline]
+    pub fn b_tangent(&self) -> ContactDofs {
+        let [tx, ty] = self.tangent();
+        let r = self.radius;
+        [-tx, -ty, -r, tx, ty, -r]
+    }
+
+    /// Relative displacements `(dn, dt)`, m.
+    #[inline]
+    pub fn relative_displacement(&self, q: &ContactDofs) -> (f64, f64) {
+        let [nx, ny] = self.n;
+        let (dx, dy) = (q[3] - q[0], q[4] - q[1]);
+        let dn = dx * nx + dy * ny;
+        let dt = -dx * ny + dy * nx - self.radius * (q[2] + q[5]);
+        (dn, dt)
+    }
+}
+
+/// The linear spring law of a contact with damage `D`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Undamaged springs.
+    pub springs: Springs,
+}
+
+impl ContactLaw {
+    /// Normal and shear force `(N, T)`, N: `N = kn (1-D) dn`, `T = kt (1-D) dt`.
+    #[inline]
+    pub fn forces(&self, damage: f64, dn: f64, dt: f64) -> (f64, f64) {
+        let s = 1.0 - damage;
+        (s * self.springs.kn * dn, s * self.springs.kt * dt)
+    }
+
+    /// Potential energy `½ kn (1-D) dn² + ½ kt (1-D) dt²`, J.
+    #[inline]
+    pub fn energy(&self, damage: f64, dn: f64, dt: f64) -> f64 {
+        0.5 * (1.0 - damage) * (self.springs.kn * dn * dn + self.springs.kt * dt * dt)
+    }
+
+    /// Gradient of the potential with respect to `q`, `N Bn + T Bt`
+    /// (N and N·m). The forces the contact exerts on its discs are its negative.
+    #[inline]
+    pub fn gradient(&self, frame: &ContactFrame, damage: f64, q: &ContactDofs) -> ContactDofs {
+        let (dn, dt) = frame.relative_displacement(q);
+        let (n, t) = self.forces(damage, dn, dt);
+        let (bn, bt) = (frame.b_normal(), frame.b_tangent());
+        std::array::from_fn(|a| n * bn[a] + t * bt[a])
+    }
+
+    /// Hessian of the potential, `(1-D)(kn Bn Bnᵀ + kt Bt Btᵀ)`, N/m (row-major 6×6).
+    #[inline]
+    pub fn stiffness(&self, frame: &ContactFrame, damage: f64) -> [[f64; 6]; 6] {
+        let s = 1.0 - damage;
+        let (kn, kt) = (s * self.springs.kn, s * self.springs.kt);
+        let (bn, bt) = (frame.b_normal(), frame.b_tangent());
+        std::array::from_fn(|a| std::array::from_fn(|b| kn * bn[a] * bn[b] + kt * bt[a] * bt[b]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn sample() -> (ContactLaw, ContactFrame, ContactDofs) {
+        let law = ContactLaw {
+            springs: Springs {
+                kn: 5.2e7,
+                kt: 1.3e7,
+            },
+        };
+        let a = 0.7_f64;
+        let frame = ContactFrame {
+            n: [a.cos(), a.sin()],
+            radius: 0.001,
+        };
+        let q = [1.1e-6, -0.4e-6, 2.0e-4, -0.3e-6, 0.9e-6, -1.5e-4];
+        (law, frame, q)
+    }
+
+    #[test]
+    fn hand_derived_relative_displacement() {
+        // Horizontal contact, j moved right by 1 um and up by 2 um, θ_i = θ_j = 1e-3:
+        // dn = 1e-6, dt = 2e-6 - r (2e-3) = 2e-6 - 2e-6 = 0 for r = 1 mm.
+        let f = ContactFrame {
+            n: [1.0, 0.0],
+            radius: 1e-3,
+        };
+        let (dn, dt) = f.relative_displacement(&[0.0, 0.0, 1e-3, 1e-6, 2e-6, 1e-3]);
+        assert_relative_eq!(dn, 1e-6, max_relative = 1e-12);
+        assert!(dt.abs() < 1e-18);
+    }
+
+    #[test]
+    fn forces_are_minus_gradient_of_potential() {
+        let (law, frame, q) = sample();
+        let damage = 0.3;
+        let g = law.gradient(&frame, damage, &q);
+        let energy = |q: &ContactDofs| {
+            let (dn, dt) = frame.relative_displacement(q);
+            law.energy(damage, dn, dt)
+        };
+        for a in 0..6 {
+            let h = if a == 2 || a == 5 { 1e-7 } else { 1e-10 };
+            let (mut qp, mut qm) = (q, q);
+            qp[a] += h;
+            qm[a] -= h;
+            let fd = (energy(&qp) - energy(&qm)) / (2.0 * h);
+            assert_relative_eq!(g[a], fd, max_relative = 1e-6, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn stiffness_is_derivative_of_gradient() {
+        let (law, frame, q) = sample();
+        let k = law.stiffness(&frame, 0.2);
+        for b in 0..6 {
+            let h = if b == 2 || b == 5 { 1e-6 } else { 1e-9 };
+            let (mut qp, mut qm) = (q, q);
+            qp[b] += h;
+            qm[b] -= h;
+            let (gp, gm) = (
+                law.gradient(&frame, 0.2, &qp),
+                law.gradient(&frame, 0.2, &qm),
+            );
+            for a in 0..6 {
+                let fd = (gp[a] - gm[a]) / (2.0 * h);
+                assert_relative_eq!(k[a][b], fd, max_relative = 1e-6, epsilon = 1e-3);
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_motion_is_free() {
+        // Translation and rigid rotation (u = ω × x, θ = ω) produce no force.
+        let (law, frame, _) = sample();
+        let w = 1e-4;
+        let d = 2.0 * frame.radius;
+        let [nx, ny] = frame.n;
+        // i at the origin, j at d n: u_j = ω (-y_j, x_j).
+        let q = [3e-6, -2e-6, w, 3e-6 - w * d * ny, -2e-6 + w * d * nx, w];
+        let (dn, dt) = frame.relative_displacement(&q);
+        assert!(dn.abs() < 1e-18 && dt.abs() < 1e-18);
+        assert_eq!(law.energy(0.0, 0.0, 0.0), 0.0);
+    }
+}
+
+/// Displacements and forces of every contact for one displacement field.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct ContactField {
+    /// Normal relative displacement dn, m.
+    pub dn: Vec<f64>,
+    /// Tangential relative displacement dt, m.
+    pub dt: Vec<f64>,
+    /// Normal force N (tension positive), N.
+    pub normal: Vec<f64>,
+    /// Shear force T, N.
+    pub shear: Vec<f64>,
+}
+
+/// Dashpots on the relative normal and tangential velocity of each contact
+/// (explicit dynamics): `N += c_n v_n`, `T += c_t v_t`.
+#[derive(Copy, Clone, Debug)]
+pub struct Dashpots<'a> {
+    /// Full velocity vector (3 per particle: vx, vy, ω), m/s and rad/s.
+    pub velocity: &'a [f64],
+    /// Normal coefficient c_n, N·s/m.
+    pub normal: f64,
+    /// Tangential coefficient c_t, N·s/m.
+    pub tangential: f64,
+}
+
+/// Contacts per parallel work item.
+const CHUNK: usize = 2048;
+
+impl ContactField {
+    /// Evaluates the contact law on the full displacement vector `u`
+    /// (3 DOF per particle: ux, uy, θ). `stiffness_factor[c]` is `1 - D`
+    /// (0 for a broken contact).
+    pub fn evaluate(
+        lattice: &crate::lattice::Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        u: &[f64],
+    ) -> Self {
+        let mut out = Self::default();
+        out.evaluate_into(lattice, law, stiffness_factor, u, None);
+        out
+    }
+
+    /// [`Self::evaluate`] into this field's buffers, in parallel over
+    /// contacts; with `dashpots`, the forces include the viscous part.
+    pub fn evaluate_into(
+        &mut self,
+        lattice: &crate::lattice::Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        u: &[f64],
+        dashpots: Option<Dashpots>,
+    ) {
+        use rayon::prelude::*;
+        let nc = lattice.contacts.len();
+        for a in [
+            &mut self.dn,
+            &mut self.dt,
+            &mut self.normal,
+            &mut self.shear,
+        ] {
+            a.resize(nc, 0.0);
+        }
+        let r = lattice.radius();
+        let cs = &lattice.contacts;
+        self.dn
+            .par_chunks_mut(CHUNK)
+            .zip(self.dt.par_chunks_mut(CHUNK))
+            .zip(self.normal.par_chunks_mut(CHUNK))
+            .zip(self.shear.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(k, (((dn, dt), normal), shear))| {
+                for l in 0..dn.len() {
+                    let c = k * CHUNK + l;
+                    let frame = ContactFrame {
+                        n: [cs.nx[c], cs.ny[c]],
+                        radius: r,
+                    };
+                    let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+                    let (n, t) = frame.relative_displacement(&gather(u, i, j));
+                    let (mut fn_, mut ft) = law.forces(1.0 - stiffness_factor[c], n, t);
+                    if let Some(d) = &dashpots {
+                        if stiffness_factor[c] > 0.0 {
+                            let (vn, vt) = frame.relative_displacement(&gather(d.velocity, i, j));
+                            fn_ += d.normal * vn;
+                            ft += d.tangential * vt;
+                        }
+                    }
+                    dn[l] = n;
+                    dt[l] = t;
+                    normal[l] = fn_;
+                    shear[l] = ft;
+                }
+            });
+    }
+}
+
+/// Indices in the full DOF vector (3 per particle: ux, uy, θ) of the six
+/// DOF of the contact between particles `i` and `j`.
+#[inline]
+pub fn dof_indices(i: usize, j: usize) -> [usize; 6] {
+    [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2]
+}
+
+/// The six DOF of the contact between particles `i` and `j` from the full
+/// displacement vector.
+#[inline]
+pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
+    // Two slices of three, each bounds-checked once (the explicit steps
+    // call this twice per contact per step).
+    let (a, b) = (&u[3 * i..3 * i + 3], &u[3 * j..3 * j + 3]);
+    [a[0], a[1], a[2], b[0], b[1], b[2]]
+}

@@ -1,0 +1,387 @@
+//! Stress and strain of contact pairs (SPEC §2, article eqs. 7-11) and their
+//! average on contacts.
+//!
+//! A pair is an apex `k` and two contacts `k-i`, `k-j` of one lattice
+//! triangle. Its strain solves `Δu_b = d (ε + ω) n_b` for the two contacts'
+//! relative displacement vectors `Δu_b = dn n_b + dt t_b` (exact for affine
+//! fields). Its stress is the traction the two contacts carry across a cut of
+//! length `d` through them (n points from the cut to the apex):
+//! `σ_nn = -Σ f_b·n / (d t)`, `σ_nt = -Σ f_b·t / (d t)` with `f_b` the force
+//! of contact b on the apex, and `σ_tt = E/(1-ν) tr ε - σ_nn` with
+//! `E = E0 (1 - D_pair)`, `D_pair` the mean damage of the two contacts.
+
+use crate::lattice::ids::ContactId;
+use crate::lattice::tensor::Sym2;
+use crate::lattice::Lattice;
+use crate::laws::contact::ContactField;
+use crate::laws::material::Elastic;
+
+/// Fixed geometry of every pair, computed once per lattice.
+#[derive(Clone, Debug)]
+pub struct PairGeometry {
+    /// Inverse of the matrix whose columns are the two contacts' unit
+    /// normals, divided by d: `G = [Δu_1 Δu_2] · inv`.
+    inv: Vec<[[f64; 2]; 2]>,
+    /// Unit normal of the cut, pointing to the apex.
+    cut_normal: Vec<[f64; 2]>,
+    /// The two contacts' unit normals `(n1x, n1y, n2x, n2y)`.
+    normals: Vec<[f64; 4]>,
+    /// The pair's stress and strain trace as linear forms of its contacts'
+    /// values, folded from the rows above once per lattice:
+    /// `σ_nn·A = -w[0]·(N1, T1, N2, T2)`, `σ_nt·A = -w[1]·(N1, T1, N2, T2)`
+    /// (A = d t the cut's area) and `tr ε = w[2]·(dn1, dt1, dn2, dt2)`.
+    weights: Vec<[[f64; 4]; 3]>,
+}
+
+impl PairGeometry {
+    /// Geometry of all pairs of `lattice`.
+    pub fn new(lattice: &Lattice) -> Self {
+        let d = lattice.diameter;
+        let pairs = &lattice.pairs;
+        let cs = &lattice.contacts;
+        let p = &lattice.particles;
+        let mut out = Self {
+            inv: Vec::with_capacity(pairs.len()),
+            cut_normal: Vec::with_capacity(pairs.len()),
+            normals: Vec::with_capacity(pairs.len()),
+            weights: Vec::with_capacity(pairs.len()),
+        };
+        for (k, [c1, c2]) in pairs.apex.iter().zip(&pairs.contacts) {
+            let (n1, n2) = (cs.normal(*c1), cs.normal(*c2));
+            out.normals.push([n1[0], n1[1], n2[0], n2[1]]);
+            let det = n1[0] * n2[1] - n2[0] * n1[1];
+            out.inv.push([
+                [n2[1] / (det * d), -n2[0] / (det * d)],
+                [-n1[1] / (det * d), n1[0] / (det * d)],
+            ]);
+            let (m1, m2) = (lattice.midpoint(*c1), lattice.midpoint(*c2));
+            let len = ((m2[0] - m1[0]).powi(2) + (m2[1] - m1[1]).powi(2)).sqrt();
+            let t = [(m2[0] - m1[0]) / len, (m2[1] - m1[1]) / len];
+            let mut n = [-t[1], t[0]];
+            let to_apex = [p.x[k.idx()] - m1[0], p.y[k.idx()] - m1[1]];
+            if n[0] * to_apex[0] + n[1] * to_apex[1] < 0.0 {
+                n = [-n[0], -n[1]];
+            }
+            out.cut_normal.push(n);
+            let sign = |c: ContactId| if cs.i[c.idx()] == *k { 1.0 } else { -1.0 };
+            let inv = out.inv[out.inv.len() - 1];
+            let cut_t = [-n[1], n[0]];
+            let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+            let mut w = [[0.0; 4]; 3];
+            for (b, (c, nb)) in [(*c1, n1), (*c2, n2)].into_iter().enumerate() {
+                // Contact b's force on the apex is sign (N n_b + T t_b), the
+                // sign +1 when the apex is the contact's i, -1 when it is j;
+                // its Δu is dn n_b + dt t_b, entering tr G through row b of inv.
+                let tb = [-nb[1], nb[0]];
+                w[0][2 * b] = sign(c) * dot(nb, n);
+                w[0][2 * b + 1] = sign(c) * dot(tb, n);
+                w[1][2 * b] = sign(c) * dot(nb, cut_t);
+                w[1][2 * b + 1] = sign(c) * dot(tb, cut_t);
+                w[2][2 * b] = dot(nb, inv[b]);
+                w[2][2 * b + 1] = dot(tb, inv[b]);
+            }
+            out.weights.push(w);
+        }
+        out
+    }
+}
+
+/// What the pair strains and stresses are computed from.
+#[derive(Copy, Clone, Debug)]
+pub struct PairInputs<'a> {
+    /// The lattice.
+    pub lattice: &'a Lattice,
+    /// Its pair geometry.
+    pub geometry: &'a PairGeometry,
+    /// The undamaged constants (E0, ν).
+    pub elastic: Elastic,
+    /// Plate thickness, m.
+    pub thickness: f64,
+    /// D of every contact.
+    pub damage: &'a [f64],
+    /// Broken contacts.
+    pub broken: &'a [bool],
+    /// The contact field (displacements and forces).
+    pub field: &'a ContactField,
+}
+
+/// Strain and stress of every pair for one solved state.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct PairField {
+    /// Symmetric strain ε of each pair.
+    pub strain: Vec<Sym2>,
+    /// Stress of each pair, Pa.
+    pub stress: Vec<Sym2>,
+    /// Mean damage of the pair's two contacts.
+    pub damage: Vec<f64>,
+    /// False when one of the pair's contacts is broken.
+    pub exists: Vec<bool>,
+    /// Equivalent strains `[ε̄⁺, ε̄⁻]` of each pair (eq. 11; 0 where the
+    /// pair does not exist).
+    pub equivalent: Vec<[f64; 2]>,
+}
+
+impl PairField {
+    /// Pair strains and stresses from the contact field of a solution.
+    pub fn evaluate(inputs: PairInputs) -> Self {
+        let mut out = Self::default();
+        out.evaluate_into(inputs);
+        out
+    }
+
+    /// [`Self::evaluate`] into this field's buffers, in parallel over pairs.
+    pub fn evaluate_into(&mut self, inputs: PairInputs) {
+        let PairInputs {
+            lattice,
+            geometry,
+            elastic,
+            broken,
+            field,
+            ..
+        } = inputs;
+        use rayon::prelude::*;
+        let np = lattice.pairs.len();
+        self.strain.resize(np, Sym2::default());
+        self.stress.resize(np, Sym2::default());
+        self.damage.resize(np, 0.0);
+        self.exists.resize(np, false);
+        self.equivalent.resize(np, [0.0; 2]);
+        let constants = PairConstants::of(&inputs);
+        self.strain
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.stress.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.damage.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.exists.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.equivalent.par_chunks_mut(PAIR_CHUNK))
+            .enumerate()
+            .for_each(
+                |(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
+                    for l in 0..strain_out.len() {
+                        let p = k * PAIR_CHUNK + l;
+                        let pair = &lattice.pairs.contacts[p];
+                        let (local, d_pair) = pair_stress(&inputs, constants, p);
+                        let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
+                        let n = geometry.cut_normal[p];
+                        let t = [-n[1], n[0]];
+                        strain_out[l] = pair_strain(lattice, geometry, field, p);
+                        stress_out[l] = Sym2::from_frame(n, t, local.xx, local.yy, local.xy);
+                        damage_out[l] = d_pair;
+                        exists_out[l] = exists;
+                        eq_out[l] = if exists {
+                            equivalent_strains(&local, d_pair, elastic.young)
+                        } else {
+                            [0.0; 2]
+                        };
+                    }
+                },
+            );
+    }
+
+    /// Equivalent strains `(ε̄⁺, ε̄⁻)` of pair `p`, see [`equivalent_strains`].
+    pub fn equivalent_strains(&self, p: usize, young: f64) -> (f64, f64) {
+        let [a, b] = equivalent_strains(&self.stress[p], self.damage[p], young);
+        (a, b)
+    }
+}
+
+/// Pairs per parallel work item.
+const PAIR_CHUNK: usize = 2048;
+
+/// The factors of [`pair_stress`] that are the same for every pair: the
+/// cut's area `d t` (m²) and `E0/(1-ν)` (Pa), computed once per pass.
+#[derive(Copy, Clone, Debug)]
+struct PairConstants {
+    area: f64,
+    bulk: f64,
+}
+
+impl PairConstants {
+    fn of(inputs: &PairInputs) -> Self {
+        Self {
+            area: inputs.lattice.diameter * inputs.thickness,
+            bulk: inputs.elastic.young / (1.0 - inputs.elastic.poisson),
+        }
+    }
+}
+
+/// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
+/// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
+/// `field` (eqs. 7-10): the one formula of the pair stresses.
+#[inline]
+fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2, f64) {
+    let PairInputs {
+        lattice,
+        geometry,
+        damage,
+        field,
+        ..
+    } = *inputs;
+    let [c1, c2] = lattice.pairs.contacts[p].map(ContactId::idx);
+    let [wn, wt, wtr] = &geometry.weights[p];
+    let forces = [
+        field.normal[c1],
+        field.shear[c1],
+        field.normal[c2],
+        field.shear[c2],
+    ];
+    let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
+    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
+    let PairConstants { area, bulk } = constants;
+    let s_nn = -form(wn, &forces) / area;
+    let s_nt = -form(wt, &forces) / area;
+    let d_pair = 0.5 * (damage[c1] + damage[c2]);
+    let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
+    (Sym2::new(s_nn, s_tt, s_nt), d_pair)
+}
+
+/// Strain of pair `p`: `sym(G)` with `G = [Δu_1 Δu_2] inv`, the contacts'
+/// relative displacement vectors `Δu_b = dn n_b + dt t_b`.
+fn pair_strain(lattice: &Lattice, geometry: &PairGeometry, field: &ContactField, p: usize) -> Sym2 {
+    let pair = &lattice.pairs.contacts[p];
+    let normals = geometry.normals[p];
+    let du = [0, 1].map(|b| {
+        let c = pair[b].idx();
+        let (nx, ny) = (normals[2 * b], normals[2 * b + 1]);
+        [
+            field.dn[c] * nx - field.dt[c] * ny,
+            field.dn[c] * ny + field.dt[c] * nx,
+        ]
+    });
+    let inv = geometry.inv[p];
+    let g = |r: usize, col: usize| du[0][r] * inv[0][col] + du[1][r] * inv[1][col];
+    Sym2::new(g(0, 0), g(1, 1), 0.5 * (g(0, 1) + g(1, 0)))
+}
+
+/// `ε̄⁺` of every pair into `out`, in parallel over pairs, -1 where the pair
+/// does not exist: what the explicit steps need of [`PairField::evaluate`]
+/// (the same values, bit for bit), without storing strains and stresses.
+pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
+    let PairInputs {
+        lattice,
+        elastic,
+        broken,
+        ..
+    } = inputs;
+    use rayon::prelude::*;
+    out.resize(lattice.pairs.len(), 0.0);
+    let constants = PairConstants::of(&inputs);
+    out.par_chunks_mut(PAIR_CHUNK)
+        .enumerate()
+        .for_each(|(k, chunk)| {
+            for (l, e) in chunk.iter_mut().enumerate() {
+                let p = k * PAIR_CHUNK + l;
+                let pair = &lattice.pairs.contacts[p];
+                *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
+                    -1.0
+                } else {
+                    let (stress, d_pair) = pair_stress(&inputs, constants, p);
+                    equivalent_plus(&stress, d_pair, elastic.young)
+                };
+            }
+        });
+}
+
+/// Mean of `value(p)` over the pairs `p` of contact `c` where it is `Some`
+/// (0 when there is none): the average of pair strains on a contact.
+#[inline]
+pub fn mean_over_pairs(
+    lattice: &Lattice,
+    c: ContactId,
+    value: impl Fn(usize) -> Option<f64>,
+) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for p in lattice.pairs_of(c) {
+        if let Some(v) = value(p.idx()) {
+            sum += v;
+            n += 1;
+        }
+    }
+    if n > 0 {
+        sum / n as f64
+    } else {
+        0.0
+    }
+}
+
+/// Equivalent strains of a pair (eq. 11) with stress `stress` and damage
+/// `d_pair` at the peak (`ε̄⁺`, from the positive principal stresses) and at
+/// the opposite load (`ε̄⁻`, from the positive parts of the negated principal
+/// stresses): `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
+#[inline]
+pub fn equivalent_strains(stress: &Sym2, d_pair: f64, young: f64) -> [f64; 2] {
+    let (first, second) = stress.principal_values();
+    let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
+    [
+        positive_norm(first, second) / modulus,
+        positive_norm(-second, -first) / modulus,
+    ]
+}
+
+/// `ε̄⁺` alone, the first of [`equivalent_strains`] (the same bits).
+#[inline]
+pub fn equivalent_plus(stress: &Sym2, d_pair: f64, young: f64) -> f64 {
+    let (first, second) = stress.principal_values();
+    let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
+    positive_norm(first, second) / modulus
+}
+
+/// `sqrt(<a>+² + <b>+²)`.
+#[inline]
+fn positive_norm(a: f64, b: f64) -> f64 {
+    (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt()
+}
+
+/// Smallest `1 - D` used to divide by in the equivalent strain, so that a
+/// fully damaged pair gives a finite value.
+pub const MIN_STIFFNESS_FACTOR: f64 = 1e-9;
+
+/// Equivalent strains of every contact: the mean of `ε̄⁺` and `ε̄⁻` over the
+/// existing pairs that contain it (at most 4). Contacts with no existing
+/// pair get 0.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct ContactStrains {
+    /// Peak-side equivalent strain ε̄⁺ of each contact.
+    pub plus: Vec<f64>,
+    /// Opposite-side equivalent strain ε̄⁻ of each contact.
+    pub minus: Vec<f64>,
+}
+
+impl ContactStrains {
+    /// Averages the pairs' equivalent strains on the contacts.
+    pub fn average(lattice: &Lattice, pairs: &PairField) -> Self {
+        let mut out = Self::default();
+        out.average_into(lattice, pairs);
+        out
+    }
+
+    /// [`Self::average`] into these buffers, in parallel over contacts.
+    pub fn average_into(&mut self, lattice: &Lattice, pairs: &PairField) {
+        use rayon::prelude::*;
+        let nc = lattice.contacts.len();
+        self.plus.resize(nc, 0.0);
+        self.minus.resize(nc, 0.0);
+        self.plus
+            .par_iter_mut()
+            .zip(self.minus.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(c, (plus, minus))| {
+                let c = ContactId::from_usize(c);
+                let exists = |p: usize| pairs.exists[p];
+                *plus = mean_over_pairs(lattice, c, |p| exists(p).then(|| pairs.equivalent[p][0]));
+                *minus = mean_over_pairs(lattice, c, |p| exists(p).then(|| pairs.equivalent[p][1]));
+            });
+    }
+}
+
+/// Stress tensor of contact `c`: the mean of its existing pairs' stresses, Pa.
+pub fn contact_stress(lattice: &Lattice, pairs: &PairField, c: ContactId) -> Option<Sym2> {
+    let (mut sum, mut n) = (Sym2::default(), 0usize);
+    for p in lattice.pairs_of(c) {
+        if pairs.exists[p.idx()] {
+            sum = sum + pairs.stress[p.idx()];
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum * (1.0 / n as f64))
+}

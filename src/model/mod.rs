@@ -1,0 +1,183 @@
+//! The static model of a case (lattice, laws, boundary conditions) and the
+//! evaluation of one load peak: solve, contact forces, pair stresses,
+//! equivalent strains and the damage rate of every contact.
+
+pub mod boundary;
+pub mod crack;
+pub mod state;
+
+use crate::case::Case;
+use crate::lattice::{Lattice, LatticeError};
+use crate::laws::contact::{ContactField, ContactLaw};
+use crate::laws::damage::{L2r, LoadRatio};
+use crate::laws::material::{Elastic, Springs};
+use crate::laws::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
+use crate::model::boundary::DofMap;
+use crate::model::crack::CrackLine;
+use crate::model::state::DamageState;
+use crate::solver::quasi_static::{QuasiStatic, SolveError};
+
+/// Ground spring per free DOF, as a fraction of kn, that the solver gets
+/// once damage leaves a mechanism (a cluster hinged on one contact). A
+/// connected lattice of n particles moves by about `n · 1e-9` relative under
+/// it; a hinged cluster carries no load and stays put.
+pub const GROUND_SPRING: f64 = 1e-9;
+
+/// Everything that does not change during a run.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The lattice.
+    pub lattice: Lattice,
+    /// Undamaged elastic constants E0, ν.
+    pub elastic: Elastic,
+    /// Thickness t, m.
+    pub thickness: f64,
+    /// Contact law.
+    pub law: ContactLaw,
+    /// Damage law.
+    pub l2r: L2r,
+    /// Load ratio R.
+    pub ratio: LoadRatio,
+    /// Pair geometry.
+    pub pair_geometry: PairGeometry,
+    /// The centre crack's row gap (always defined: the crack length is
+    /// measured on it), and the initial half-length a0, m.
+    pub crack: CrackLine,
+    /// Initial crack half-length a0, m (none: uncracked).
+    pub initial_crack: Option<f64>,
+    /// Paris law: crack growth (none: damage only).
+    pub paris: Option<crate::case::Paris>,
+}
+
+/// The solved peak of one cycle.
+#[derive(Clone, Debug)]
+pub struct Peak {
+    /// Full displacement vector at the peak (3 DOF per particle), m and rad.
+    pub u: Vec<f64>,
+    /// Contact displacements and forces.
+    pub field: ContactField,
+    /// Pair strains and stresses.
+    pub pairs: PairField,
+    /// Contact equivalent strains ε̄⁺, ε̄⁻.
+    pub strains: ContactStrains,
+    /// Reaction force (N, imposed strain) or platen displacement (m, imposed stress).
+    pub response: f64,
+    /// Damage rate `dY/dN` of every contact for one cycle at this state.
+    pub rates: Vec<f64>,
+}
+
+impl Model {
+    /// Builds the model of a case: lattice and laws. Contacts crossing the
+    /// initial crack start broken (see [`Model::initial_state`]).
+    ///
+    /// # Errors
+    /// When the plate holds fewer than two rows of two discs.
+    pub fn from_case(case: &Case) -> Result<Self, LatticeError> {
+        let lattice = Lattice::rectangle(&case.geometry.plate())?;
+        let thickness = case.geometry.thickness;
+        let law = ContactLaw {
+            springs: Springs::from_elastic(case.material, thickness),
+        };
+        Ok(Self {
+            pair_geometry: PairGeometry::new(&lattice),
+            crack: CrackLine::centre(&lattice, case.geometry.width),
+            initial_crack: case.geometry.crack_half_length,
+            paris: case.paris,
+            lattice,
+            elastic: case.material,
+            thickness,
+            law,
+            l2r: case.damage,
+            ratio: case.loading.ratio,
+        })
+    }
+
+    /// The boundary conditions of a case's loading.
+    pub fn dofs(&self, case: &Case) -> DofMap {
+        DofMap::new(
+            &self.lattice,
+            case.loading.control,
+            case.loading.amplitude,
+            self.thickness,
+        )
+    }
+
+    /// The undamaged state, with the contacts across the initial crack broken.
+    pub fn initial_state(&self) -> DamageState {
+        let mut state = DamageState::undamaged(self.lattice.contacts.len());
+        if let Some(a0) = self.initial_crack {
+            for c in self.crack.initial_crack(&self.lattice, a0) {
+                state.broken[c.idx()] = true;
+            }
+        }
+        state
+    }
+
+    /// Crack length of a state, m (SPEC §8).
+    pub fn crack_length(&self, state: &DamageState) -> f64 {
+        self.crack.length(&self.lattice, &state.broken)
+    }
+
+    /// The inputs of the pair stresses of `state` with the contact field `field`.
+    pub fn pair_inputs<'a>(
+        &'a self,
+        state: &'a DamageState,
+        field: &'a ContactField,
+    ) -> PairInputs<'a> {
+        PairInputs {
+            lattice: &self.lattice,
+            geometry: &self.pair_geometry,
+            elastic: self.elastic,
+            thickness: self.thickness,
+            damage: &state.damage,
+            broken: &state.broken,
+            field,
+        }
+    }
+
+    /// Solves the peak for `state` and evaluates everything the damage law
+    /// and the outputs need. When damage has left a mechanism (the matrix
+    /// is singular), the solver gets ground springs of
+    /// [`GROUND_SPRING`]` · kn` on every particle from then on and the solve
+    /// is repeated once.
+    pub fn evaluate(
+        &self,
+        solver: &mut QuasiStatic,
+        state: &DamageState,
+    ) -> Result<Peak, SolveError> {
+        let factors = state.stiffness_factors();
+        let u = match solver.solve(&self.lattice, &self.law, &factors) {
+            Err(SolveError::Singular { .. }) if solver.ground_stiffness() == 0.0 => {
+                solver.ground_springs(GROUND_SPRING * self.law.springs.kn);
+                solver.solve(&self.lattice, &self.law, &factors)?
+            }
+            u => u?,
+        };
+        let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
+        let pairs = PairField::evaluate(self.pair_inputs(state, &field));
+        let strains = ContactStrains::average(&self.lattice, &pairs);
+        let rates = strains
+            .plus
+            .iter()
+            .zip(&strains.minus)
+            .enumerate()
+            .map(|(c, (p, m))| {
+                // Broken and fully damaged contacts accumulate no more damage.
+                if state.broken[c] || state.damage[c] >= 1.0 {
+                    0.0
+                } else {
+                    self.l2r.cycle_increment(*p, *m, self.ratio)
+                }
+            })
+            .collect();
+        let response = solver.dofs().response(&self.lattice, &u, &field);
+        Ok(Peak {
+            u,
+            field,
+            pairs,
+            strains,
+            response,
+            rates,
+        })
+    }
+}
