@@ -36,6 +36,9 @@ enum Command {
         /// Continue an interrupted run from DIR/checkpoint.json.
         #[arg(long)]
         resume: bool,
+        /// Worker threads (default: one per core); recorded in summary.json.
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
     },
     /// Run a family of cases in parallel: DIR/<case>/..., DIR/sweep.csv,
     /// and DIR/sn.png for an amplitude sweep.
@@ -85,7 +88,8 @@ fn main() -> ExitCode {
             out,
             quiet,
             resume,
-        } => run(&case, &out, quiet, resume),
+            threads,
+        } => run(&case, &out, quiet, resume, threads.map(usize::from)),
         Command::Kcal { case, out } => kcal(&case, &out),
         Command::Sweep {
             case,
@@ -121,7 +125,13 @@ fn input_error(path: &std::path::Path, msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
-fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool, resume: bool) -> ExitCode {
+fn run(
+    path: &std::path::Path,
+    out: &std::path::Path,
+    quiet: bool,
+    resume: bool,
+    threads: Option<usize>,
+) -> ExitCode {
     let case = match Case::from_file(path) {
         Ok(c) => c,
         Err(e) => return input_error(path, &e.to_string()),
@@ -142,6 +152,7 @@ fn run(path: &std::path::Path, out: &std::path::Path, quiet: bool, resume: bool)
         progress,
         interrupt: &interrupt,
         resume,
+        threads,
     };
     match run_case(&case, &opts) {
         Ok((_, result)) => {

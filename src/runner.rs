@@ -6,8 +6,11 @@ use std::sync::atomic::AtomicBool;
 use serde_json::json;
 
 use crate::case::{Case, Factorisation, SolverKind};
-use crate::drive::explicit::{self, integrator::Damping, ExplicitSettings};
-use crate::drive::run_loop::{Observer, RunError, RunResult, RunSettings};
+use crate::drive::explicit::{self, integrator::Damping, ExplicitSaved, ExplicitSettings, ExplicitStepper};
+use crate::drive::history::Limits;
+use crate::drive::observer::Observer;
+use crate::drive::quasi_static::{QuasiStaticSaved, QuasiStaticStepper};
+use crate::drive::run_loop::{self, Checkpoint, Checkpoints, RunError, RunResult, RunSettings};
 use crate::io::outputs::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::io::vtk::VtkSeries;
 use crate::model::Model;
@@ -42,36 +45,38 @@ pub struct RunOptions<'a> {
     /// Continue from `out/checkpoint.json` (written every
     /// `output.checkpoint_every` cycles and at an interrupt).
     pub resume: bool,
+    /// Worker threads (None: one per core for an explicit run; a
+    /// quasi-static run then uses the caller's pool).
+    pub threads: Option<usize>,
 }
 
-/// What `checkpoint.json` holds: the case it belongs to and the state of
-/// its driver.
+/// What `checkpoint.json` holds: the case it belongs to and the run's state.
 #[derive(serde::Serialize, serde::Deserialize)]
 struct CheckpointFile {
     case: serde_json::Value,
-    driver: Saved,
+    run: Saved,
 }
 
-/// The driver state of a checkpoint.
+/// The run state of a checkpoint, by solver kind.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 enum Saved {
-    QuasiStatic(Box<crate::drive::run_loop::DriverCheckpoint>),
-    Explicit(Box<explicit::ExplicitCheckpoint>),
+    QuasiStatic(Box<Checkpoint<QuasiStaticSaved>>),
+    Explicit(Box<Checkpoint<ExplicitSaved>>),
 }
 
 /// Writes each checkpoint of a run into `dir/checkpoint.json`.
 fn checkpoint_sink<'a, T: 'a>(
     dir: &'a Path,
     case: &'a serde_json::Value,
-    wrap: fn(&T) -> Saved,
-) -> impl FnMut(&T) -> std::io::Result<()> + Send + 'a {
+    wrap: fn(&Checkpoint<T>) -> Saved,
+) -> impl FnMut(&Checkpoint<T>) -> std::io::Result<()> + Send + 'a {
     move |cp| {
         write_checkpoint(
             &dir.join("checkpoint.json"),
             &CheckpointFile {
                 case: case.clone(),
-                driver: wrap(cp),
+                run: wrap(cp),
             },
         )
     }
@@ -101,7 +106,7 @@ fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
     })?;
     let file: CheckpointFile = serde_json::from_str(&text).map_err(|e| {
         Failure::Input(format!(
-            "--resume: {} is not a checkpoint: {e}",
+            "--resume: {} is not a checkpoint of this demfat ({e}); run without --resume to start again",
             path.display()
         ))
     })?;
@@ -112,7 +117,7 @@ fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
             path.display()
         )));
     }
-    Ok(file.driver)
+    Ok(file.run)
 }
 
 /// A checkpoint of the other solver kind (the case check makes this all but
@@ -124,16 +129,43 @@ fn mode_mismatch() -> Failure {
     )
 }
 
-/// The driver settings of a case.
+/// The run-loop settings of a case: its stops and the snapshot cycles.
 pub fn settings(case: &Case) -> RunSettings {
     RunSettings {
-        jump: case.solver.jump,
-        jump_params: case.solver.jump_params,
+        limits: limits(case),
+        landmarks: case.output.snapshots.clone(),
+    }
+}
+
+/// The stop criteria of a case.
+pub fn limits(case: &Case) -> Limits {
+    Limits {
         max_cycles: case.stop.max_cycles,
         stiffness_stop: case.stop.stiffness_ratio,
         crack_stop: case.stop.crack_length,
-        landmarks: case.output.snapshots.clone(),
     }
+}
+
+/// The quasi-static stepper of a case, with its factorisation mode.
+pub fn quasi_static_stepper(case: &Case, model: &Model) -> Result<QuasiStaticStepper, Failure> {
+    let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
+    match case.solver.factorisation {
+        Factorisation::EverySolve => {}
+        Factorisation::Reuse => solver.set_reuse(Some(Reuse::default())),
+        Factorisation::Update => solver.set_reuse(Some(Reuse::updates())),
+    }
+    let jump = case.solver.jump.then_some(case.solver.jump_params);
+    Ok(QuasiStaticStepper::new(solver, jump))
+}
+
+/// The explicit stepper of a case.
+pub fn explicit_stepper(case: &Case, model: &Model) -> Result<ExplicitStepper, Failure> {
+    let solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
+    Ok(ExplicitStepper::new(
+        solver,
+        explicit_settings(case, model)?,
+        model.ratio.value(),
+    ))
 }
 
 /// Default dashpot coefficient as a fraction of the critical damping
@@ -168,9 +200,6 @@ pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings,
         density: case.density,
         frequency: case.loading.frequency,
         damage_interval: case.solver.damage_interval,
-        threads: std::env::var("DEMFAT_THREADS")
-            .ok()
-            .and_then(|v| v.parse().ok()),
     })
 }
 
@@ -192,6 +221,20 @@ pub fn map_cycles(case: &Case) -> Vec<u64> {
 
 /// Runs `case`.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
+    let threads = match (opts.threads, case.solver.kind) {
+        (Some(n), _) => Some(Some(n)),
+        // The explicit steps start their parallel passes from a worker of
+        // the run's own pool (no hand-over at each of ~1e5 steps a cycle).
+        (None, SolverKind::Explicit) => Some(None),
+        (None, SolverKind::Quasistatic) => None,
+    };
+    match threads {
+        Some(n) => crate::drive::in_pool(n, || run_in_pool(case, opts))?,
+        None => run_in_pool(case, opts),
+    }
+}
+
+fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
     let model = Model::from_case(case)
         .map_err(|e| Failure::Input(format!("key 'geometry.diameter': {e}")))?;
     let resume = match (opts.resume, opts.out) {
@@ -199,12 +242,6 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
         _ => None,
     };
     let resuming = resume.is_some();
-    let mut solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
-    match case.solver.factorisation {
-        Factorisation::EverySolve => {}
-        Factorisation::Reuse => solver.set_reuse(Some(Reuse::default())),
-        Factorisation::Update => solver.set_reuse(Some(Reuse::updates())),
-    }
     let mut history = match opts.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)?;
@@ -262,34 +299,30 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
     }
     let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
     let every = case.output.checkpoint_every;
-    let result = match case.solver.kind {
+    let (result, solver) = match case.solver.kind {
         SolverKind::Quasistatic => {
             let resume = match resume {
                 Some(Saved::QuasiStatic(cp)) => Some(*cp),
                 Some(Saved::Explicit(_)) => return Err(mode_mismatch()),
                 None => None,
             };
+            let mut stepper = quasi_static_stepper(case, &model)?;
             let mut sink = opts.out.map(|dir| {
-                checkpoint_sink(
-                    dir,
-                    &case_value,
-                    |cp: &crate::drive::run_loop::DriverCheckpoint| {
-                        Saved::QuasiStatic(Box::new(cp.clone()))
-                    },
-                )
+                checkpoint_sink(dir, &case_value, |cp: &Checkpoint<QuasiStaticSaved>| {
+                    Saved::QuasiStatic(Box::new(cp.clone()))
+                })
             });
-            let checkpoints = sink
-                .as_mut()
-                .map(|sink| crate::drive::run_loop::Checkpoints { every, sink });
-            crate::drive::run_loop::run_from(
+            let checkpoints = sink.as_mut().map(|sink| Checkpoints { every, sink });
+            let result = run_loop::run(
                 &model,
-                &mut solver,
+                &mut stepper,
                 &run_settings,
                 &mut observers,
                 opts.interrupt,
                 checkpoints,
                 resume,
-            )?
+            )?;
+            (result, stepper.solver)
         }
         SolverKind::Explicit => {
             let resume = match resume {
@@ -297,39 +330,26 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fa
                 Some(Saved::QuasiStatic(_)) => return Err(mode_mismatch()),
                 None => None,
             };
+            let mut stepper = explicit_stepper(case, &model)?;
             let mut sink = opts.out.map(|dir| {
-                checkpoint_sink(dir, &case_value, |cp: &explicit::ExplicitCheckpoint| {
+                checkpoint_sink(dir, &case_value, |cp: &Checkpoint<ExplicitSaved>| {
                     Saved::Explicit(Box::new(cp.clone()))
                 })
             });
-            let checkpoints = sink
-                .as_mut()
-                .map(|sink| crate::drive::run_loop::Checkpoints { every, sink });
-            explicit::run(
+            let checkpoints = sink.as_mut().map(|sink| Checkpoints { every, sink });
+            let result = run_loop::run(
                 &model,
-                &mut solver,
-                &explicit_settings(case, &model)?,
-                &crate::drive::run_loop::Limits {
-                    max_cycles: case.stop.max_cycles,
-                    stiffness_stop: case.stop.stiffness_ratio,
-                    crack_stop: case.stop.crack_length,
-                },
+                &mut stepper,
+                &run_settings,
                 &mut observers,
                 opts.interrupt,
                 checkpoints,
                 resume,
-            )?
+            )?;
+            (result, stepper.solver)
         }
     };
-    if let Some(p) = progress.as_ref() {
-        p.finish();
-    }
-    if let Some(h) = history.as_mut() {
-        h.finish()?;
-    }
-    if let Some(v) = vtk.as_mut() {
-        v.finish(&model)?;
-    }
+    drop(observers);
     if let (Some(dir), true) = (opts.out, case.output.plots) {
         crate::io::plot::run_plots(dir, case, &result.history, &result.ruptures)?;
         let last = result.cycles();
@@ -385,6 +405,7 @@ fn write_summary(
         "ruptures": result.ruptures.len(),
         "fragment_particles": result.fragment_particles,
         "mechanism_grounded_at_cycle": result.grounded_at,
+        "threads": rayon::current_num_threads(),
         "wall_time_s": result.wall.as_secs_f64(),
         "time_in_assembly_s": t.assembly.as_secs_f64(),
         "time_in_factorisation_s": t.factorisation.as_secs_f64(),

@@ -283,7 +283,8 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     // 60 and 70 (before and after the first ruptures at 69) gives the
     // history and ruptures of the uninterrupted run.
     use demfat::drive::explicit::ExplicitCheckpoint;
-    use demfat::drive::run_loop::{Checkpoints, Limits};
+    use demfat::drive::history::{Limits};
+use demfat::drive::run_loop::{Checkpoints};
     use std::sync::atomic::AtomicBool;
     let case = bundled("explicit_cracked_plate.toml");
     let model = Model::from_case(&case).unwrap();

@@ -147,7 +147,7 @@ fn jumps_land_on_max_cycles() {
     case.stop.stiffness_ratio = None;
     let result = simulate(&case);
     assert_eq!(result.cycles(), 77);
-    assert_eq!(result.stop, demfat::drive::run_loop::StopReason::MaxCycles);
+    assert_eq!(result.stop, demfat::drive::history::StopReason::MaxCycles);
     assert!(result.solves < 77);
 }
 
@@ -213,7 +213,7 @@ fn stops_at_the_crack_length() {
     let result = simulate(&case);
     assert_eq!(
         result.stop,
-        demfat::drive::run_loop::StopReason::CrackLength
+        demfat::drive::history::StopReason::CrackLength
     );
     assert_eq!(result.cycles(), 0);
 }

@@ -1,257 +1,83 @@
-//! The cycle driver: cycle-by-cycle integration of the damage and the
-//! adaptive jump-in-cycle scheme (SPEC §3-4), with stop criteria and
-//! observers.
+//! The run loop: one loop for every mode. A [`Stepper`] advances the state
+//! to the next recorded cycle and solves its peak; the loop records the
+//! history row, feeds the observers, checks the stops, writes checkpoints,
+//! runs the crack rules (SPEC §5) on each new state, and resumes from a
+//! checkpoint bit for bit.
 //!
 //! A history row with `cycle = N` is the state after N completed cycles
-//! (N = 0: undamaged). Cycle by cycle, the damage is held at its
-//! start-of-cycle value during the cycle: one solve per cycle. With jumps,
-//! each step of ΔN cycles advances Y with the second-order Adams-Bashforth
-//! formula (the rates of this state and of the previous one), solves there,
-//! and is redone shorter when the controlling contact's rate moved by more
-//! than the rate tolerance: one solve per accepted step. A jump of one cycle
-//! is a plain cycle-by-cycle step, so both modes agree wherever the
-//! controller cannot jump (at the start, around contact failures).
+//! (N = 0: undamaged).
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::drive::jump::{self, JumpParams};
+use crate::drive::history::{HistoryRow, Limits, RowCounters, StopReason};
+use crate::drive::observer::{save_all, Observer, ObserverState};
+use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
 use crate::fracture::fragments::connectivity;
-use crate::fracture::growth::{Growth, Rupture};
+use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
+use crate::lattice::ids::ParticleId;
+use crate::model::boundary::Control;
 use crate::model::state::DamageState;
-use crate::model::{Model, Peak};
-use crate::solver::quasi_static::{Preconditioner, QuasiStatic, SolveError};
+use crate::model::Model;
+use crate::solver::quasi_static::SolveError;
 
-/// Stiffness ratio below which the plate counts as cut through: only
-/// fully damaged contacts with their residual stiffness still join the parts.
-pub const SEPARATION_RATIO: f64 = 1e-3;
-
-/// How to integrate and when to stop.
+/// What the loop needs besides the stepper: when to stop and which cycles
+/// it must land on.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunSettings {
-    /// Jump in cycles (false: cycle by cycle).
-    pub jump: bool,
-    /// Jump controller settings.
-    pub jump_params: JumpParams,
-    /// Cycles to run at most.
-    pub max_cycles: u64,
-    /// Stop once the stiffness ratio is at or below this.
-    pub stiffness_stop: Option<f64>,
-    /// Stop once the crack length reaches this, m.
-    pub crack_stop: Option<f64>,
-    /// Cycles the driver must land on (damage snapshots), increasing.
+    /// When to stop.
+    pub limits: Limits,
+    /// Cycles a step must land on (damage snapshots, maps), increasing.
     pub landmarks: Vec<u64>,
 }
 
-/// Why a run ended.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopReason {
-    /// `stop.max_cycles` reached.
-    MaxCycles,
-    /// The stiffness ratio reached `stop.stiffness_ratio`.
-    StiffnessRatio,
-    /// A tip's K_max reached the toughness `paris.toughness`.
-    UnstableFracture,
-    /// The stiffness matrix stayed singular even with the ground springs
-    /// added at the first mechanism.
-    Mechanism,
-    /// The crack length reached `stop.crack_length`.
-    CrackLength,
-    /// The stiffness ratio fell below [`SEPARATION_RATIO`]: damage has cut
-    /// the section and the plate no longer carries the load.
-    Separated,
-    /// The user interrupted the run (Ctrl-C); everything up to the last row is written.
-    Interrupted,
-}
+/// Format version of [`Checkpoint`]; a checkpoint of another version is
+/// refused on resume.
+pub const CHECKPOINT_VERSION: u32 = 2;
 
-/// One row of the history (SPEC §8).
-#[derive(Copy, Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
-pub struct HistoryRow {
-    /// Completed cycles N.
-    pub cycle: u64,
-    /// Stiffness ratio (SPEC §7).
-    pub stiffness_ratio: f64,
-    /// Mean damage of intact contacts.
-    pub damage_mean: f64,
-    /// Largest damage of intact contacts.
-    pub damage_max: f64,
-    /// Crack length, m (0 without a crack).
-    pub crack_length: f64,
-    /// Broken contacts.
-    pub broken: usize,
-    /// Intact contacts at D = 1 (fully damaged, residual stiffness).
-    pub failed: usize,
-    /// Contacts reset from D = 1 to 0 so far (crack growth only).
-    pub resets: u64,
-    /// Solves so far, the undamaged reference included.
-    pub solves: u64,
-    /// Cycles of the step that led here (0 for the reference).
-    pub jump: u64,
-    /// Reaction force, N (imposed strain) or platen displacement, m (imposed stress).
-    pub response: f64,
-}
-
-impl HistoryRow {
-    /// The row of a solved state: `undamaged` is the reference response,
-    /// `jump` the cycles of the step that led here.
-    #[allow(clippy::too_many_arguments)]
-    pub fn of(
-        model: &Model,
-        state: &DamageState,
-        peak: &Peak,
-        dofs: &crate::model::boundary::DofMap,
-        undamaged: f64,
-        cycle: u64,
-        resets: u64,
-        solves: u64,
-        jump: u64,
-    ) -> Self {
-        let (damage_mean, damage_max) = state.damage_stats();
-        Self {
-            cycle,
-            stiffness_ratio: dofs.stiffness_ratio(peak.response, undamaged),
-            damage_mean,
-            damage_max,
-            crack_length: model.crack_length(state),
-            broken: state.broken_count(),
-            failed: state.failed_count(),
-            resets,
-            solves,
-            jump,
-            response: peak.response,
-        }
-    }
-}
-
-/// The limits a run stops at (both drivers).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Limits {
-    /// Cycles to run at most.
-    pub max_cycles: u64,
-    /// Stop once the stiffness ratio is at or below this.
-    pub stiffness_stop: Option<f64>,
-    /// Stop once the crack length reaches this, m.
-    pub crack_stop: Option<f64>,
-}
-
-impl Limits {
-    /// Why the run stops at `row`, if it does.
-    pub fn reached(
-        &self,
-        row: &HistoryRow,
-        unstable: bool,
-        interrupt: &AtomicBool,
-    ) -> Option<StopReason> {
-        if unstable {
-            Some(StopReason::UnstableFracture)
-        } else if self
-            .stiffness_stop
-            .is_some_and(|s| row.stiffness_ratio <= s)
-        {
-            Some(StopReason::StiffnessRatio)
-        } else if self.crack_stop.is_some_and(|a| row.crack_length >= a) {
-            Some(StopReason::CrackLength)
-        } else if row.stiffness_ratio < SEPARATION_RATIO {
-            Some(StopReason::Separated)
-        } else if row.cycle >= self.max_cycles {
-            Some(StopReason::MaxCycles)
-        } else if interrupt.load(Ordering::Relaxed) {
-            Some(StopReason::Interrupted)
-        } else {
-            None
-        }
-    }
-}
-
-/// Receives every solved state of a run.
-pub trait Observer: Send {
-    /// Called once per history row, in order.
-    fn record(
-        &mut self,
-        row: &HistoryRow,
-        model: &Model,
-        state: &DamageState,
-        peak: &Peak,
-    ) -> std::io::Result<()>;
-
-    /// Called once per contact rupture, before the row of its cycle.
-    fn rupture(&mut self, _rupture: &Rupture) -> std::io::Result<()> {
-        Ok(())
-    }
-
-    /// Called now and then while a long cycle is integrated (explicit mode):
-    /// `fraction` of cycle `cycle` is done.
-    fn within_cycle(&mut self, _cycle: u64, _fraction: f64) {}
-
-    /// The observer's state for a checkpoint, taken before a row is
-    /// recorded (so that a resumed run records that row again).
-    fn save(&mut self) -> std::io::Result<serde_json::Value> {
-        Ok(serde_json::Value::Null)
-    }
-
-    /// Back to a state of [`Self::save`].
-    fn restore(&mut self, _saved: &serde_json::Value) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
-/// The driver's state at the top of a cycle, before its history row is
-/// recorded: what `demfat run --resume` needs to continue bit for bit. The
-/// current peak is not stored: the resumed run solves the state again,
-/// with the same anchors and ground springs, and gets the same bits.
-#[derive(Clone, Debug, Serialize, serde::Deserialize)]
-pub struct DriverCheckpoint {
+/// The state of a run at the top of a cycle, before its history row is
+/// recorded: what a resumed run needs to continue bit for bit. The current
+/// peak is not stored: the stepper solves (or rebuilds) it again and gets
+/// the same bits.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint<S> {
+    /// [`CHECKPOINT_VERSION`] when written.
+    pub version: u32,
     /// Completed cycles.
     pub cycle: u64,
     /// Cycles of the step that led here.
     pub step: u64,
     /// Damage state.
     pub state: DamageState,
-    /// Rates and length of the previous step (two-step scheme).
-    pub previous: Option<(Vec<f64>, u64)>,
     /// Crack growth.
-    pub growth: Option<crate::fracture::growth::GrowthCheckpoint>,
+    pub growth: Option<GrowthCheckpoint>,
     /// Whether a tip reached the toughness.
     pub unstable: bool,
     /// Resets so far.
     pub resets: u64,
-    /// Fragment particles so far, and the anchored mask.
+    /// Particles that left as fragments.
     pub fragment_particles: usize,
-    /// Particles anchored to ground as fragments.
-    pub anchored: Option<Vec<bool>>,
-    /// Ground springs (N/m), 0 if none.
-    pub ground: f64,
     /// First cycle with ground springs.
     pub grounded_at: Option<u64>,
-    /// Solves so far.
-    pub solves: u64,
-    /// Numeric factorisations and conjugate-gradient iterations so far.
-    #[serde(default)]
-    pub factorisations: u64,
-    #[serde(default)]
-    pub iterations: u64,
-    /// With factorisation reuse: the factorisation before the current
-    /// state's solve, so that the resumed run repeats that solve.
-    #[serde(default)]
-    pub preconditioner: Option<Preconditioner>,
     /// History rows before this one.
     pub history: Vec<HistoryRow>,
     /// Ruptures so far.
     pub ruptures: Vec<Rupture>,
     /// Observers' states, in the order they were given.
-    pub observers: Vec<serde_json::Value>,
+    pub observers: Vec<ObserverState>,
+    /// The stepper's part.
+    pub stepper: S,
 }
 
-/// Where and how often a driver writes checkpoints (`T`: the quasi-static
-/// [`DriverCheckpoint`] or the explicit one).
-pub struct Checkpoints<'a, T = DriverCheckpoint> {
+/// Where and how often the loop writes checkpoints.
+pub struct Checkpoints<'a, S> {
     /// At most every this many cycles (and at an interrupt).
     pub every: u64,
     /// Writes one (atomically).
-    pub sink: &'a mut (dyn FnMut(&T) -> std::io::Result<()> + Send),
+    #[allow(clippy::type_complexity)]
+    pub sink: &'a mut (dyn FnMut(&Checkpoint<S>) -> std::io::Result<()> + Send),
 }
 
 /// What a run produced.
@@ -272,7 +98,7 @@ pub struct RunResult {
     /// Particles that left the lattice as fragments.
     pub fragment_particles: usize,
     /// The first cycle whose solve met a mechanism and added the ground
-    /// springs of [`crate::model::GROUND_SPRING`] (None: never).
+    /// springs of [`crate::drive::quasi_static::GROUND_SPRING`] (None: never).
     pub grounded_at: Option<u64>,
 }
 
@@ -285,20 +111,8 @@ impl RunResult {
     /// The cycle at which the stiffness ratio first reaches `ratio`,
     /// interpolated linearly between the two solved states around it.
     pub fn cycles_to_stiffness(&self, ratio: f64) -> Option<f64> {
-        cycles_to_stiffness(&self.history, ratio)
+        crate::drive::history::cycles_to_stiffness(&self.history, ratio)
     }
-}
-
-/// The cycle at which the stiffness ratio of `history` first reaches `ratio`,
-/// interpolated linearly between the two rows around it.
-pub fn cycles_to_stiffness(history: &[HistoryRow], ratio: f64) -> Option<f64> {
-    let k = history.iter().position(|r| r.stiffness_ratio <= ratio)?;
-    if k == 0 {
-        return Some(0.0);
-    }
-    let (a, b) = (&history[k - 1], &history[k]);
-    let f = (a.stiffness_ratio - ratio) / (a.stiffness_ratio - b.stiffness_ratio);
-    Some(a.cycle as f64 + f * (b.cycle - a.cycle) as f64)
 }
 
 /// Why a run failed.
@@ -310,245 +124,30 @@ pub enum RunError {
     /// An observer could not write.
     #[error("writing output failed: {0}")]
     Io(#[from] std::io::Error),
-}
-
-/// Runs the cycles of `model` from the undamaged state.
-pub fn run(
-    model: &Model,
-    solver: &mut QuasiStatic,
-    settings: &RunSettings,
-    observers: &mut [&mut dyn Observer],
-    interrupt: &AtomicBool,
-) -> Result<RunResult, RunError> {
-    run_from(model, solver, settings, observers, interrupt, None, None)
-}
-
-/// [`run`], writing checkpoints, and starting from `resume` when given
-/// (the observers are restored to its states).
-#[allow(clippy::too_many_arguments)]
-pub fn run_from(
-    model: &Model,
-    solver: &mut QuasiStatic,
-    settings: &RunSettings,
-    observers: &mut [&mut dyn Observer],
-    interrupt: &AtomicBool,
-    mut checkpoints: Option<Checkpoints>,
-    resume: Option<DriverCheckpoint>,
-) -> Result<RunResult, RunError> {
-    let start = Instant::now();
-    let l2r = &model.l2r;
-    let mut state = model.initial_state();
-    let mut peak = model.evaluate(solver, &state)?;
-    let undamaged = peak.response;
-    let mut history = Vec::new();
-    let mut ruptures = Vec::new();
-    let mut cycle = 0u64;
-    let mut step = 0u64;
-    let mut previous: Option<PreviousStep> = None;
-    let mut growth = model.paris.map(|p| Growth::new(p, state.y.len()));
-    if let Some(g) = growth.as_mut() {
-        g.accumulate(&state, &peak.field, &peak.pairs);
-    }
-    let mut unstable = false;
-    let mut resets = 0u64;
-    let mut fragment_particles = 0;
-    let mut grounded_at = None;
-    let mut anchored: Option<Vec<bool>> = None;
-    let mut last_checkpoint = 0u64;
-    if let Some(cp) = resume {
-        if let Some(mask) = &cp.anchored {
-            solver.anchor(mask, model.law.springs.kn);
-        }
-        if cp.ground > 0.0 {
-            solver.ground_springs(cp.ground);
-        }
-        state = cp.state;
-        solver.resume_preconditioner(&model.lattice, &model.law, cp.preconditioner.as_ref())?;
-        peak = model.evaluate(solver, &state)?;
-        solver.solves = cp.solves;
-        solver.factorisations = cp.factorisations;
-        solver.iterations = cp.iterations;
-        growth = match (model.paris, cp.growth) {
-            (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
-            _ => None,
-        };
-        cycle = cp.cycle;
-        step = cp.step;
-        previous = cp
-            .previous
-            .map(|(rates, cycles)| PreviousStep { rates, cycles });
-        unstable = cp.unstable;
-        resets = cp.resets;
-        fragment_particles = cp.fragment_particles;
-        anchored = cp.anchored;
-        grounded_at = cp.grounded_at;
-        history = cp.history;
-        ruptures = cp.ruptures;
-        last_checkpoint = cycle;
-        for (o, saved) in observers.iter_mut().zip(&cp.observers) {
-            o.restore(saved)?;
-        }
-    }
-    let stop = loop {
-        let saved: Vec<serde_json::Value> = if checkpoints.is_some() {
-            save_observers(observers)?
-        } else {
-            Vec::new()
-        };
-        let history_before = history.len();
-        let row = HistoryRow::of(
-            model,
-            &state,
-            &peak,
-            solver.dofs(),
-            undamaged,
-            cycle,
-            resets,
-            solver.solves,
-            step,
-        );
-        for o in observers.iter_mut() {
-            o.record(&row, model, &state, &peak)?;
-        }
-        history.push(row);
-        let stop = Limits {
-            max_cycles: settings.max_cycles,
-            stiffness_stop: settings.stiffness_stop,
-            crack_stop: settings.crack_stop,
-        }
-        .reached(&row, unstable, interrupt);
-        if let Some(cp) = checkpoints.as_mut() {
-            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
-            if due || stop == Some(StopReason::Interrupted) {
-                (cp.sink)(&DriverCheckpoint {
-                    cycle,
-                    step,
-                    state: state.clone(),
-                    previous: previous.as_ref().map(|p| (p.rates.clone(), p.cycles)),
-                    growth: growth.as_ref().map(Growth::checkpoint),
-                    unstable,
-                    resets,
-                    fragment_particles,
-                    anchored: anchored.clone(),
-                    ground: solver.ground_stiffness(),
-                    grounded_at,
-                    solves: solver.solves,
-                    factorisations: solver.factorisations,
-                    iterations: solver.iterations,
-                    preconditioner: solver.preconditioner_before_last_solve().cloned(),
-                    history: history[..history_before].to_vec(),
-                    ruptures: ruptures.clone(),
-                    observers: saved,
-                })?;
-                last_checkpoint = cycle;
-            }
-        }
-        if let Some(stop) = stop {
-            break stop;
-        }
-        let next_landmark = settings
-            .landmarks
-            .iter()
-            .copied()
-            .find(|&n| n > cycle)
-            .unwrap_or(u64::MAX);
-        let remaining = settings.max_cycles.min(next_landmark) - cycle;
-        let choice = settings
-            .jump
-            .then(|| jump::choose(l2r, &state, &peak.rates, &settings.jump_params, remaining))
-            .filter(|j| j.cycles > 1);
-        let stepped = match choice {
-            Some(choice) => two_step(
-                model,
-                solver,
-                &state,
-                &peak,
-                previous.as_ref(),
-                choice,
-                &settings.jump_params,
-            ),
-            None => {
-                // One cycle with the damage held at its start-of-cycle value.
-                let mut next = state.clone();
-                for c in 0..next.y.len() {
-                    next.set_y(l2r, c, state.y[c] + peak.rates[c]);
-                }
-                model.evaluate(solver, &next).map(|p| (next, p, 1))
-            }
-        };
-        let (next, next_peak, cycles) = match stepped {
-            Ok(s) => s,
-            Err(SolveError::Singular { .. }) => break StopReason::Mechanism,
-            Err(e) => return Err(e.into()),
-        };
-        // dD/dN of the step, for the crack-tip rule.
-        let rate_d = Growth::damage_rates(l2r, &state.damage, &next.y, cycles);
-        previous = Some(PreviousStep {
-            rates: std::mem::take(&mut peak.rates),
-            cycles,
-        });
-        state = next;
-        peak = next_peak;
-        step = cycles;
-        cycle += step;
-        if grounded_at.is_none() && solver.ground_stiffness() > 0.0 {
-            grounded_at = Some(cycle);
-        }
-        let Some(g) = growth.as_mut() else { continue };
-        g.accumulate(&state, &peak.field, &peak.pairs);
-        if !state.has_failed_intact() {
-            continue;
-        }
-        let control = solver.dofs().control;
-        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
-        unstable = events.unstable;
-        resets += events.resets;
-        ruptures.extend(events.ruptures);
-        if events.separated {
-            break StopReason::Separated;
-        }
-        if let Some(fragment) = &events.fragment {
-            fragment_particles = fragment.iter().filter(|f| **f).count();
-            solver.anchor(fragment, model.law.springs.kn);
-            anchored = Some(fragment.clone());
-        }
-        if events.changed {
-            // A rupture or reset is an event: a fresh solve, and the two-step
-            // scheme restarts.
-            peak = match model.evaluate(solver, &state) {
-                Ok(p) => p,
-                Err(SolveError::Singular { .. }) => break StopReason::Mechanism,
-                Err(e) => return Err(e.into()),
-            };
-            g.accumulate(&state, &peak.field, &peak.pairs);
-            previous = None;
-            if grounded_at.is_none() && solver.ground_stiffness() > 0.0 {
-                grounded_at = Some(cycle);
-            }
-        }
-    };
-    Ok(RunResult {
-        history,
-        stop,
-        solves: solver.solves,
-        wall: start.elapsed(),
-        state,
-        ruptures,
-        fragment_particles,
-        grounded_at,
-    })
-}
-
-/// Every observer's [`Observer::save`], in order, for a checkpoint (both
-/// drivers).
-pub(crate) fn save_observers(
-    observers: &mut [&mut dyn Observer],
-) -> std::io::Result<Vec<serde_json::Value>> {
-    observers.iter_mut().map(|o| o.save()).collect()
+    /// The explicit motion blew up.
+    #[error("the explicit motion diverged at cycle {cycle} (time step {dt:.3e} s too large?)")]
+    Diverged {
+        /// The cycle being integrated.
+        cycle: u64,
+        /// The time step, s.
+        dt: f64,
+    },
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(String),
+    /// The checkpoint to resume from does not fit this run.
+    #[error("the checkpoint is of format version {found}, this demfat writes {expected}: run without --resume to start again")]
+    CheckpointVersion {
+        /// The checkpoint's version.
+        found: u32,
+        /// [`CHECKPOINT_VERSION`].
+        expected: u32,
+    },
 }
 
 /// What resolving the contacts at D = 1 of one state led to.
-pub(crate) struct Events {
+#[derive(Clone, Debug)]
+pub struct Events {
     /// The damage state changed (ruptures or resets).
     pub changed: bool,
     /// A tip reached the toughness.
@@ -564,16 +163,201 @@ pub(crate) struct Events {
     pub fragment: Option<Vec<bool>>,
 }
 
+/// Runs the cycles of `model` with `stepper` from the undamaged state, or
+/// from `resume` (the observers are restored to its states), writing
+/// checkpoints when asked.
+pub fn run<S: Stepper>(
+    model: &Model,
+    stepper: &mut S,
+    settings: &RunSettings,
+    observers: &mut [&mut dyn Observer],
+    interrupt: &AtomicBool,
+    mut checkpoints: Option<Checkpoints<S::Saved>>,
+    resume: Option<Checkpoint<S::Saved>>,
+) -> Result<RunResult, RunError> {
+    let start = Instant::now();
+    let mut state = model.initial_state();
+    let mut peak = stepper.start(model, &mut state)?;
+    let undamaged = peak.response;
+    let mut growth = model.paris.map(|p| Growth::new(p, state.y.len()));
+    if let Some(g) = growth.as_mut() {
+        g.accumulate(&state, &peak.field, &peak.pairs);
+    }
+    let mut history = Vec::new();
+    let mut ruptures = Vec::new();
+    let (mut cycle, mut step, mut resets) = (0u64, 0u64, 0u64);
+    let (mut unstable, mut fragment_particles, mut grounded_at) = (false, 0usize, None);
+    let mut last_checkpoint = 0u64;
+    if let Some(cp) = resume {
+        if cp.version != CHECKPOINT_VERSION {
+            return Err(RunError::CheckpointVersion {
+                found: cp.version,
+                expected: CHECKPOINT_VERSION,
+            });
+        }
+        state = cp.state;
+        peak = stepper.resume(model, &state, peak, cp.stepper, cp.cycle)?;
+        growth = match (model.paris, cp.growth) {
+            (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
+            _ => None,
+        };
+        (cycle, step, resets) = (cp.cycle, cp.step, cp.resets);
+        (unstable, fragment_particles, grounded_at) =
+            (cp.unstable, cp.fragment_particles, cp.grounded_at);
+        history = cp.history;
+        ruptures = cp.ruptures;
+        last_checkpoint = cycle;
+        for (o, saved) in observers.iter_mut().zip(&cp.observers) {
+            o.restore(saved)?;
+        }
+    }
+    // With an interruptible stepper: the checkpoint of the last row, for an
+    // interrupt inside the next step.
+    let mut at_row: Option<Checkpoint<S::Saved>> = None;
+    let stop = loop {
+        let saved = if checkpoints.is_some() {
+            save_all(observers)?
+        } else {
+            Vec::new()
+        };
+        let snapshot = |history: Vec<HistoryRow>, observers: Vec<ObserverState>| Checkpoint {
+            version: CHECKPOINT_VERSION,
+            cycle,
+            step,
+            state: state.clone(),
+            growth: growth.as_ref().map(Growth::checkpoint),
+            unstable,
+            resets,
+            fragment_particles,
+            grounded_at,
+            history,
+            ruptures: ruptures.clone(),
+            observers,
+            stepper: stepper.save(&peak),
+        };
+        if checkpoints.is_some() && S::INTERRUPTIBLE {
+            at_row = Some(snapshot(history.clone(), saved.clone()));
+        }
+        let counters = RowCounters {
+            cycle,
+            resets,
+            solves: stepper.solves(),
+            jump: step,
+        };
+        let row = HistoryRow::of(model, &state, &peak, stepper.dofs(), undamaged, counters);
+        for o in observers.iter_mut() {
+            o.record(&row, model, &state, &peak)?;
+        }
+        let stop = settings.limits.reached(&row, unstable, interrupt);
+        if let Some(cp) = checkpoints.as_mut() {
+            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
+            if due || stop == Some(StopReason::Interrupted) {
+                match &at_row {
+                    Some(c) => (cp.sink)(c)?,
+                    None => (cp.sink)(&snapshot(history.clone(), saved))?,
+                }
+                last_checkpoint = cycle;
+            }
+        }
+        history.push(row);
+        if let Some(stop) = stop {
+            break stop;
+        }
+        let next_landmark = settings
+            .landmarks
+            .iter()
+            .copied()
+            .find(|&n| n > cycle)
+            .unwrap_or(u64::MAX);
+        let remaining = settings.limits.max_cycles.min(next_landmark) - cycle;
+        let before = state.damage.clone();
+        let advance = {
+            let mut progress = |fraction: f64| {
+                for o in observers.iter_mut() {
+                    o.within_cycle(cycle + 1, fraction);
+                }
+            };
+            let mut request = StepRequest {
+                cycle,
+                remaining,
+                interrupt,
+                progress: &mut progress,
+            };
+            stepper.advance(model, &mut state, &mut peak, &mut request)?
+        };
+        let cycles = match advance {
+            Advance::Cycles(n) => n,
+            Advance::Mechanism => break StopReason::Mechanism,
+            Advance::Interrupted => {
+                if let (Some(cp), Some(c)) = (checkpoints.as_mut(), at_row.as_ref()) {
+                    (cp.sink)(c)?;
+                }
+                break StopReason::Interrupted;
+            }
+        };
+        // dD/dN of the step, for the crack-tip rule.
+        let rate_d = Growth::damage_rates(&model.l2r, &before, &state.y, cycles);
+        step = cycles;
+        cycle += cycles;
+        if grounded_at.is_none() && stepper.grounded() {
+            grounded_at = Some(cycle);
+        }
+        let Some(g) = growth.as_mut() else { continue };
+        g.accumulate(&state, &peak.field, &peak.pairs);
+        if !state.has_failed_intact() {
+            continue;
+        }
+        let control = stepper.dofs().control;
+        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
+        unstable = events.unstable;
+        resets += events.resets;
+        ruptures.extend(events.ruptures.iter().cloned());
+        if events.separated {
+            break StopReason::Separated;
+        }
+        if let Some(fragment) = &events.fragment {
+            fragment_particles = fragment.iter().filter(|f| **f).count();
+        }
+        if !events.changed {
+            continue;
+        }
+        match stepper.after_events(model, &state, &events)? {
+            Resolved::Kept => {}
+            Resolved::Solved(p) => {
+                peak = *p;
+                g.accumulate(&state, &peak.field, &peak.pairs);
+                if grounded_at.is_none() && stepper.grounded() {
+                    grounded_at = Some(cycle);
+                }
+            }
+            Resolved::Mechanism => break StopReason::Mechanism,
+        }
+    };
+    for o in observers.iter_mut() {
+        o.finish(model)?;
+    }
+    Ok(RunResult {
+        history,
+        stop,
+        solves: stepper.solves(),
+        wall: start.elapsed(),
+        state,
+        ruptures,
+        fragment_particles,
+        grounded_at,
+    })
+}
+
 /// Resolves the contacts at D = 1 of `state` at `cycle` with the crack rules
 /// (SPEC §5), reports the ruptures to the observers and, after ruptures,
-/// removes the fragments. Shared by the quasi-static and explicit drivers.
-pub(crate) fn resolve_events(
+/// removes the fragments.
+fn resolve_events(
     model: &Model,
     growth: &mut Growth,
     state: &mut DamageState,
     cycle: u64,
     rate_d: &[f64],
-    control: crate::model::boundary::Control,
+    control: Control,
     observers: &mut [&mut dyn Observer],
 ) -> std::io::Result<Events> {
     let resolution = growth.resolve(model, state, cycle, rate_d);
@@ -596,10 +380,7 @@ pub(crate) fn resolve_events(
             out.separated = true;
         } else {
             for (p, _) in conn.fragment.iter().enumerate().filter(|(_, f)| **f) {
-                for c in model
-                    .lattice
-                    .contacts_of(crate::lattice::ids::ParticleId::from_usize(p))
-                {
+                for c in model.lattice.contacts_of(ParticleId::from_usize(p)) {
                     state.broken[c.idx()] = true;
                 }
             }
@@ -608,57 +389,4 @@ pub(crate) fn resolve_events(
     }
     out.ruptures = resolution.ruptures;
     Ok(out)
-}
-
-/// Rates at the start of the last accepted step and its length, for the
-/// two-step scheme.
-struct PreviousStep {
-    rates: Vec<f64>,
-    cycles: u64,
-}
-
-/// One jump of `choice.cycles` (or fewer) cycles with the variable-step
-/// Adams-Bashforth scheme of second order: with `r = ΔN / ΔN_prev`,
-/// `Y += ΔN ((1 + r/2) y_n - (r/2) y_(n-1))` (forward Euler on the first
-/// jump), each contact's increment kept ≥ 0. The solve at the end state gives
-/// the next rates; when the controlling contact's rate moved by more than the
-/// rate tolerance, the jump is redone with half the cycles. Returns the new
-/// state, its solved peak and the cycles jumped.
-fn two_step(
-    model: &Model,
-    solver: &mut QuasiStatic,
-    state: &DamageState,
-    peak: &Peak,
-    previous: Option<&PreviousStep>,
-    choice: jump::Jump,
-    params: &JumpParams,
-) -> Result<(DamageState, Peak, u64), SolveError> {
-    let l2r = &model.l2r;
-    let y0 = &peak.rates;
-    let mut cycles = choice.cycles;
-    loop {
-        let h = cycles as f64;
-        let mut next = state.clone();
-        for c in 0..y0.len() {
-            let slope = match previous {
-                Some(p) => {
-                    let r = h / p.cycles as f64;
-                    (1.0 + 0.5 * r) * y0[c] - 0.5 * r * p.rates[c]
-                }
-                None => y0[c],
-            };
-            next.set_y(l2r, c, state.y[c] + (h * slope).max(0.0));
-        }
-        let end = model.evaluate(solver, &next)?;
-        if cycles > 1 {
-            if let Some(c) = choice.controlling {
-                let (a, b) = (y0[c.idx()], end.rates[c.idx()]);
-                if (b - a).abs() > params.rate_tolerance * a {
-                    cycles = (cycles / 2).max(1);
-                    continue;
-                }
-            }
-        }
-        return Ok((next, end, cycles));
-    }
 }

@@ -11,7 +11,8 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use crate::drive::run_loop::{HistoryRow, Observer};
+use crate::drive::history::{HistoryRow};
+use crate::drive::observer::{Observer, ObserverState};
 use crate::model::boundary::Control;
 use crate::model::state::DamageState;
 use crate::model::{Model, Peak};
@@ -106,10 +107,11 @@ fn truncate_to(w: &mut csv::Writer<BufWriter<File>>, bytes: u64) -> std::io::Res
     Ok(())
 }
 
-fn saved_u64(v: &serde_json::Value, key: &str) -> std::io::Result<u64> {
-    v[key]
-        .as_u64()
-        .ok_or_else(|| std::io::Error::other(format!("checkpoint: no '{key}'")))
+/// A checkpoint whose observer states are not those of this run's outputs.
+pub(crate) fn mismatch(file: &str) -> std::io::Error {
+    std::io::Error::other(format!(
+        "the checkpoint does not hold the state of {file}: run without --resume to start again"
+    ))
 }
 
 impl HistoryCsv {
@@ -152,29 +154,36 @@ impl HistoryCsv {
         Ok(())
     }
 
-    /// Writes the last row if the cadence skipped it.
-    pub fn finish(&mut self) -> std::io::Result<()> {
-        if let Some(r) = self.pending.take() {
-            self.write(&r)?;
-        }
-        Ok(())
-    }
 }
 
 impl Observer for HistoryCsv {
-    fn save(&mut self) -> std::io::Result<serde_json::Value> {
-        Ok(serde_json::json!({
-            "bytes": written_bytes(&mut self.writer)?,
-            "last_written": self.cadence.last_written,
-            "pending": self.pending,
-        }))
+    fn save(&mut self) -> std::io::Result<ObserverState> {
+        Ok(ObserverState::Cadenced {
+            bytes: written_bytes(&mut self.writer)?,
+            last_written: self.cadence.last_written,
+            pending: self.pending,
+        })
     }
 
-    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
-        truncate_to(&mut self.writer, saved_u64(saved, "bytes")?)?;
-        self.cadence.last_written = saved["last_written"].as_u64();
-        self.pending =
-            serde_json::from_value(saved["pending"].clone()).map_err(std::io::Error::other)?;
+    fn restore(&mut self, saved: &ObserverState) -> std::io::Result<()> {
+        let ObserverState::Cadenced {
+            bytes,
+            last_written,
+            pending,
+        } = saved
+        else {
+            return Err(mismatch("history.csv"));
+        };
+        truncate_to(&mut self.writer, *bytes)?;
+        self.cadence.last_written = *last_written;
+        self.pending = *pending;
+        Ok(())
+    }
+
+    fn finish(&mut self, _: &Model) -> std::io::Result<()> {
+        if let Some(r) = self.pending.take() {
+            self.write(&r)?;
+        }
         Ok(())
     }
 
@@ -220,10 +229,6 @@ impl Progress {
         }
     }
 
-    /// Ends the bar, leaving its last line.
-    pub fn finish(&self) {
-        self.bar.abandon();
-    }
 }
 
 impl Observer for Progress {
@@ -242,6 +247,11 @@ impl Observer for Progress {
             row.solves
         );
         self.bar.set_message(self.last.clone());
+        Ok(())
+    }
+
+    fn finish(&mut self, _: &Model) -> std::io::Result<()> {
+        self.bar.abandon();
         Ok(())
     }
 
@@ -306,12 +316,17 @@ impl EventsCsv {
 }
 
 impl Observer for EventsCsv {
-    fn save(&mut self) -> std::io::Result<serde_json::Value> {
-        Ok(serde_json::json!({ "bytes": written_bytes(&mut self.writer)? }))
+    fn save(&mut self) -> std::io::Result<ObserverState> {
+        Ok(ObserverState::File {
+            bytes: written_bytes(&mut self.writer)?,
+        })
     }
 
-    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
-        truncate_to(&mut self.writer, saved_u64(saved, "bytes")?)
+    fn restore(&mut self, saved: &ObserverState) -> std::io::Result<()> {
+        let ObserverState::File { bytes } = saved else {
+            return Err(mismatch("events.csv"));
+        };
+        truncate_to(&mut self.writer, *bytes)
     }
 
     fn record(

@@ -19,7 +19,8 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, IOBuffer, PolyDataPiece, Version, VertexNumbers, Vtk,
 };
 
-use crate::drive::run_loop::{HistoryRow, Observer};
+use crate::drive::history::{HistoryRow};
+use crate::drive::observer::{Observer, ObserverState};
 use crate::fracture::growth::Growth;
 use crate::io::outputs::Cadence;
 use crate::io::plot::map::particle_damage;
@@ -54,26 +55,6 @@ impl VtkSeries {
             pending: None,
             written: Vec::new(),
         })
-    }
-
-    /// Writes the last state if it was not written, then the `.pvd`.
-    pub fn finish(&mut self, model: &Model) -> std::io::Result<()> {
-        if let Some(frame) = self.pending.take() {
-            self.write(model, &frame)?;
-        }
-        let mut text = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
-        );
-        for (cycle, file) in &self.written {
-            text.push_str(&format!(
-                "    <DataSet timestep=\"{cycle}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
-            ));
-        }
-        text.push_str("  </Collection>\n</VTKFile>\n");
-        let path = self.dir.join("history.pvd");
-        let tmp = path.with_extension("pvd.tmp");
-        std::fs::File::create(&tmp)?.write_all(text.as_bytes())?;
-        std::fs::rename(tmp, path)
     }
 
     fn write(&mut self, model: &Model, frame: &Frame) -> std::io::Result<()> {
@@ -156,17 +137,43 @@ fn tips(model: &Model, state: &DamageState, peak: &Peak) -> Vec<bool> {
 }
 
 impl Observer for VtkSeries {
-    fn save(&mut self) -> std::io::Result<serde_json::Value> {
-        Ok(serde_json::json!({
-            "last_written": self.cadence.last_written,
-            "written": self.written,
-        }))
+    /// Writes the last state if it was not written, then the `.pvd`.
+    fn finish(&mut self, model: &Model) -> std::io::Result<()> {
+        if let Some(frame) = self.pending.take() {
+            self.write(model, &frame)?;
+        }
+        let mut text = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+        );
+        for (cycle, file) in &self.written {
+            text.push_str(&format!(
+                "    <DataSet timestep=\"{cycle}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+            ));
+        }
+        text.push_str("  </Collection>\n</VTKFile>\n");
+        let path = self.dir.join("history.pvd");
+        let tmp = path.with_extension("pvd.tmp");
+        std::fs::File::create(&tmp)?.write_all(text.as_bytes())?;
+        std::fs::rename(tmp, path)
     }
 
-    fn restore(&mut self, saved: &serde_json::Value) -> std::io::Result<()> {
-        self.cadence.last_written = saved["last_written"].as_u64();
-        self.written =
-            serde_json::from_value(saved["written"].clone()).map_err(std::io::Error::other)?;
+    fn save(&mut self) -> std::io::Result<ObserverState> {
+        Ok(ObserverState::Series {
+            last_written: self.cadence.last_written,
+            written: self.written.clone(),
+        })
+    }
+
+    fn restore(&mut self, saved: &ObserverState) -> std::io::Result<()> {
+        let ObserverState::Series {
+            last_written,
+            written,
+        } = saved
+        else {
+            return Err(crate::io::outputs::mismatch("the VTK series"));
+        };
+        self.cadence.last_written = *last_written;
+        self.written.clone_from(written);
         self.pending = None;
         // Files the interrupted run wrote after the checkpoint go: the
         // resumed run writes its own.

@@ -1,6 +1,7 @@
-//! The static model of a case (lattice, laws, boundary conditions) and the
-//! evaluation of one load peak: solve, contact forces, pair stresses,
-//! equivalent strains and the damage rate of every contact.
+//! The static model of a case (lattice, laws, boundary conditions), the
+//! damage state, and the evaluation of one load peak from its solved
+//! displacements: pair stresses, equivalent strains and the damage rate of
+//! every contact.
 
 pub mod boundary;
 pub mod crack;
@@ -15,13 +16,6 @@ use crate::laws::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
 use crate::model::boundary::DofMap;
 use crate::model::crack::CrackLine;
 use crate::model::state::DamageState;
-use crate::solver::quasi_static::{QuasiStatic, SolveError};
-
-/// Ground spring per free DOF, as a fraction of kn, that the solver gets
-/// once damage leaves a mechanism (a cluster hinged on one contact). A
-/// connected lattice of n particles moves by about `n · 1e-9` relative under
-/// it; a hinged cluster carries no load and stays put.
-pub const GROUND_SPRING: f64 = 1e-9;
 
 /// Everything that does not change during a run.
 #[derive(Clone, Debug)]
@@ -135,25 +129,11 @@ impl Model {
         }
     }
 
-    /// Solves the peak for `state` and evaluates everything the damage law
-    /// and the outputs need. When damage has left a mechanism (the matrix
-    /// is singular), the solver gets ground springs of
-    /// [`GROUND_SPRING`]` · kn` on every particle from then on and the solve
-    /// is repeated once.
-    pub fn evaluate(
-        &self,
-        solver: &mut QuasiStatic,
-        state: &DamageState,
-    ) -> Result<Peak, SolveError> {
-        let factors = state.stiffness_factors();
-        let u = match solver.solve(&self.lattice, &self.law, &factors) {
-            Err(SolveError::Singular { .. }) if solver.ground_stiffness() == 0.0 => {
-                solver.ground_springs(GROUND_SPRING * self.law.springs.kn);
-                solver.solve(&self.lattice, &self.law, &factors)?
-            }
-            u => u?,
-        };
-        let field = ContactField::evaluate(&self.lattice, &self.law, &factors, &u);
+    /// The peak of `state` from its solved displacements `u` (full vector),
+    /// their contact field and the response read from them: pair stresses,
+    /// equivalent strains and the damage rate `dY/dN` of every contact for
+    /// one cycle at this state.
+    pub fn peak(&self, state: &DamageState, u: Vec<f64>, field: ContactField, response: f64) -> Peak {
         let pairs = PairField::evaluate(self.pair_inputs(state, &field));
         let strains = ContactStrains::average(&self.lattice, &pairs);
         let rates = strains
@@ -170,14 +150,13 @@ impl Model {
                 }
             })
             .collect();
-        let response = solver.dofs().response(&self.lattice, &u, &field);
-        Ok(Peak {
+        Peak {
             u,
             field,
             pairs,
             strains,
             response,
             rates,
-        })
+        }
     }
 }

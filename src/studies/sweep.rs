@@ -11,7 +11,7 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::case::Case;
-use crate::drive::run_loop::StopReason;
+use crate::drive::history::StopReason;
 use crate::io::plot::chart::{Chart, Legend, Mark, Series};
 use crate::runner::{run_case, Failure, RunOptions, DEFAULT_LIFE_RATIO};
 
@@ -172,6 +172,7 @@ pub fn run(
                     progress: false,
                     interrupt,
                     resume: false,
+                    threads: None,
                 };
                 match run_case(&m.case, &opts) {
                     Ok((_, r)) => Outcome {

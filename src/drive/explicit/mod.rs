@@ -11,60 +11,20 @@
 pub mod integrator;
 pub mod stable;
 
-use std::sync::atomic::AtomicBool;
-use std::time::Instant;
-
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use crate::drive::run_loop::{
-    resolve_events, save_observers, Checkpoints, HistoryRow, Limits, Observer, RunError, RunResult,
-    StopReason,
-};
-use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
+use crate::drive::quasi_static::solve_peak;
+use crate::drive::run_loop::{Events, RunError};
+use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
 use crate::lattice::ids::ContactId;
 use crate::laws::damage::Anchor;
-use crate::laws::pairs::{
-    mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField,
-};
-use crate::model::boundary::{top_reaction, Control};
+use crate::laws::pairs::{mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField};
+use crate::model::boundary::{top_reaction, Control, DofMap};
 use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
 use crate::model::{Model, Peak};
-use crate::solver::quasi_static::{QuasiStatic, SolveError};
+use crate::solver::quasi_static::QuasiStatic;
 use integrator::{Damping, Dynamics, LoadHistory, MotionState};
-
-/// The explicit driver's state at a load peak, before that peak's history
-/// row is recorded: what `demfat run --resume` needs to continue bit for
-/// bit (the motion, the damage and its strain history, the crack growth,
-/// the rows so far and the observers' states).
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct ExplicitCheckpoint {
-    /// Completed cycles.
-    pub cycle: u64,
-    /// Damage state.
-    pub state: DamageState,
-    /// Displacements, velocities, contact field, time, steps, platen.
-    pub motion: MotionState,
-    /// Strain history and stiffness factors of the damage law.
-    pub tracker: DamageTracker,
-    /// Crack growth.
-    pub growth: Option<GrowthCheckpoint>,
-    /// The peak's response (reaction or platen displacement).
-    pub response: f64,
-    /// D of every contact at the peak (for dD/dN).
-    pub damage_at_peak: Vec<f64>,
-    /// Resets, fragment particles, unstable fracture so far.
-    pub resets: u64,
-    /// Particles that left as fragments.
-    pub fragment_particles: usize,
-    /// Whether a tip reached the toughness.
-    pub unstable: bool,
-    /// History rows before this one.
-    pub history: Vec<HistoryRow>,
-    /// Ruptures so far.
-    pub ruptures: Vec<Rupture>,
-    /// Observers' states, in the order they were given.
-    pub observers: Vec<serde_json::Value>,
-}
 
 /// Steps between two looks at the interrupt flag inside a cycle.
 const INTERRUPT_CHECK_STEPS: u64 = 1024;
@@ -88,8 +48,6 @@ pub struct ExplicitSettings {
     pub frequency: f64,
     /// Damage evaluated every this many steps (and at every peak).
     pub damage_interval: u64,
-    /// Worker threads (None: one per core).
-    pub threads: Option<usize>,
 }
 
 /// The critical step `2/ω_max` of the undamaged lattice, s.
@@ -98,7 +56,7 @@ pub fn critical_step(model: &Model, density: f64) -> f64 {
 }
 
 /// What the explicit run keeps between steps for the damage law.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct DamageTracker {
     pairs: PairField,
     strains: ContactStrains,
@@ -185,16 +143,16 @@ impl DamageTracker {
         }
     }
 
-    /// The peak of the history row: the motion's field and these pairs
-    /// (no damage rates: the explicit mode integrates them in time).
-    fn peak(&self, dynamics: &Dynamics, response: f64) -> Peak {
+    /// The peak of the history row: the motion's field, these pairs, and
+    /// the damage rates `dY/dN` of the cycle that led here.
+    fn peak(&self, dynamics: &Dynamics, response: f64, rates: Vec<f64>) -> Peak {
         Peak {
             u: dynamics.u.clone(),
             field: dynamics.field.clone(),
             pairs: self.pairs.clone(),
             strains: self.strains.clone(),
             response,
-            rates: vec![0.0; self.factors.len()],
+            rates,
         }
     }
 
@@ -246,195 +204,145 @@ fn grow_damage(
         });
 }
 
-/// Runs the cycles of `model` explicitly from the undamaged state.
-/// `solver` gives the undamaged quasi-static peak: the reference response
-/// and the start of the motion.
-///
-/// The loop runs inside its own thread pool, so that the parallel passes of
-/// every step are started from a worker (no hand-over to the pool and back
-/// at each of the hundreds of thousands of steps).
-///
-/// With `checkpoints`, the state at a peak is written every so many cycles
-/// and, at an interrupt (also one inside a cycle), the last peak's;
-/// `resume` continues from such a state.
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    model: &Model,
-    solver: &mut QuasiStatic,
-    settings: &ExplicitSettings,
-    stops: &Limits,
-    observers: &mut [&mut dyn Observer],
-    interrupt: &AtomicBool,
-    checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
-    resume: Option<ExplicitCheckpoint>,
-) -> Result<RunResult, RunError> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = settings.threads {
-        pool = pool.num_threads(n);
-    }
-    let pool = pool
-        .build()
-        .map_err(|e| RunError::Solve(SolveError::Analysis(format!("thread pool: {e}"))))?;
-    pool.install(|| {
-        run_in_pool(
-            model,
-            solver,
-            settings,
-            stops,
-            observers,
-            interrupt,
-            checkpoints,
-            resume,
-        )
-    })
+
+/// The explicit stepper's part of a checkpoint: the motion, the damage
+/// law's strain history, and the last peak's response and rates.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ExplicitSaved {
+    /// Displacements, velocities, contact field, time, steps, platen.
+    pub motion: MotionState,
+    /// Strain history and stiffness factors of the damage law.
+    pub tracker: DamageTracker,
+    /// The peak's response (reaction or platen displacement).
+    pub response: f64,
+    /// The peak's damage rates `dY/dN` (the Y each contact gained in the
+    /// cycle that led to it).
+    pub rates: Vec<f64>,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn run_in_pool(
-    model: &Model,
-    solver: &mut QuasiStatic,
-    settings: &ExplicitSettings,
-    stops: &Limits,
-    observers: &mut [&mut dyn Observer],
-    interrupt: &AtomicBool,
-    mut checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
-    resume: Option<ExplicitCheckpoint>,
-) -> Result<RunResult, RunError> {
-    let start = Instant::now();
-    let mut state = model.initial_state();
-    let reference = model.evaluate(solver, &state)?;
-    let undamaged = reference.response;
-    let control = solver.dofs().control;
-    let ratio = model.ratio.value();
-    let load = LoadHistory {
-        mean: 0.5 * (1.0 + ratio),
-        amplitude: 0.5 * (1.0 - ratio),
-        omega: std::f64::consts::TAU * settings.frequency,
-    };
-    let mut dynamics = Dynamics::new(
-        &model.lattice,
-        solver.dofs(),
-        &reference.u,
-        settings.density,
-        model.thickness,
-        load,
-        settings.damping,
-        settings.dt,
-    );
-    let nc = model.lattice.contacts.len();
-    let mut tracker = DamageTracker::new(&state);
-    // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
-    dynamics.field.evaluate_into(
-        &model.lattice,
-        &model.law,
-        &tracker.factors,
-        &dynamics.u,
-        None,
-    );
-    tracker.update(model, &mut state, &dynamics, false, true);
-    let mut growth = model.paris.map(|p| Growth::new(p, nc));
-    if let Some(g) = growth.as_mut() {
-        g.accumulate(&state, &reference.field, &reference.pairs);
-    }
-    let mut history = Vec::new();
-    let mut ruptures = Vec::new();
-    let (mut resets, mut fragment_particles, mut unstable) = (0u64, 0usize, false);
-    let mut damage_at_peak = state.damage.clone();
-    let mut peak = reference;
-    let mut cycle = 0u64;
-    let mut last_checkpoint = 0u64;
-    if let Some(cp) = resume {
-        cycle = cp.cycle;
-        state = cp.state;
-        dynamics.restore(cp.motion);
-        tracker = cp.tracker;
-        if cycle > 0 {
-            peak = tracker.peak(&dynamics, cp.response);
-        }
-        growth = match (model.paris, cp.growth) {
-            (Some(p), Some(g)) => Some(Growth::restore(p, g, &peak.field, &peak.pairs)),
-            _ => None,
-        };
-        damage_at_peak = cp.damage_at_peak;
-        (resets, fragment_particles, unstable) = (cp.resets, cp.fragment_particles, cp.unstable);
-        history = cp.history;
-        ruptures = cp.ruptures;
-        last_checkpoint = cycle;
-        for (o, saved) in observers.iter_mut().zip(&cp.observers) {
-            o.restore(saved)?;
+/// Advances the lattice in time steps, one cycle (peak to peak) at a time.
+pub struct ExplicitStepper {
+    settings: ExplicitSettings,
+    /// Gives the undamaged reference (one solve) and the start of the motion.
+    pub solver: QuasiStatic,
+    load: LoadHistory,
+    dynamics: Option<Dynamics>,
+    tracker: Option<DamageTracker>,
+}
+
+impl ExplicitStepper {
+    /// With `settings`, the reference solved by `solver`.
+    pub fn new(solver: QuasiStatic, settings: ExplicitSettings, ratio: f64) -> Self {
+        Self {
+            settings,
+            solver,
+            load: LoadHistory {
+                mean: 0.5 * (1.0 + ratio),
+                amplitude: 0.5 * (1.0 - ratio),
+                omega: std::f64::consts::TAU * settings.frequency,
+            },
+            dynamics: None,
+            tracker: None,
         }
     }
-    // The state at the last peak, kept for an interrupt inside a cycle.
-    let mut at_peak: Option<ExplicitCheckpoint> = None;
-    let stop = 'cycles: loop {
-        if checkpoints.is_some() {
-            at_peak = Some(ExplicitCheckpoint {
-                cycle,
-                state: state.clone(),
-                motion: dynamics.save(),
-                tracker: tracker.clone(),
-                growth: growth.as_ref().map(Growth::checkpoint),
-                response: peak.response,
-                damage_at_peak: damage_at_peak.clone(),
-                resets,
-                fragment_particles,
-                unstable,
-                history: history.clone(),
-                ruptures: ruptures.clone(),
-                observers: save_observers(observers)?,
-            });
+
+    fn parts(&mut self) -> (&mut Dynamics, &mut DamageTracker) {
+        match (self.dynamics.as_mut(), self.tracker.as_mut()) {
+            (Some(d), Some(t)) => (d, t),
+            _ => unreachable!("the run loop starts a stepper before it advances it"),
         }
-        let row = HistoryRow::of(
-            model,
-            &state,
-            &peak,
-            solver.dofs(),
-            undamaged,
-            cycle,
-            resets,
-            solver.solves,
-            u64::from(cycle > 0),
+    }
+}
+
+impl Stepper for ExplicitStepper {
+    type Saved = ExplicitSaved;
+    const INTERRUPTIBLE: bool = true;
+
+    fn dofs(&self) -> &DofMap {
+        self.solver.dofs()
+    }
+
+    fn solves(&self) -> u64 {
+        self.solver.solves
+    }
+
+    fn start(&mut self, model: &Model, state: &mut DamageState) -> Result<Peak, RunError> {
+        let reference = solve_peak(model, &mut self.solver, state)?;
+        let mut dynamics = Dynamics::new(
+            &model.lattice,
+            self.solver.dofs(),
+            &reference.u,
+            self.settings.density,
+            model.thickness,
+            self.load,
+            self.settings.damping,
+            self.settings.dt,
         );
-        for o in observers.iter_mut() {
-            o.record(&row, model, &state, &peak)?;
-        }
-        history.push(row);
-        let stop = stops.reached(&row, unstable, interrupt);
-        if let (Some(cp), Some(saved)) = (checkpoints.as_mut(), at_peak.as_ref()) {
-            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
-            if due || stop == Some(StopReason::Interrupted) {
-                (cp.sink)(saved)?;
-                last_checkpoint = cycle;
-            }
-        }
-        if let Some(stop) = stop {
-            break stop;
-        }
+        let mut tracker = DamageTracker::new(state);
+        // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
+        dynamics.field.evaluate_into(
+            &model.lattice,
+            &model.law,
+            &tracker.factors,
+            &dynamics.u,
+            None,
+        );
+        tracker.update(model, state, &dynamics, false, true);
+        self.dynamics = Some(dynamics);
+        self.tracker = Some(tracker);
+        Ok(reference)
+    }
+
+    fn resume(
+        &mut self,
+        _model: &Model,
+        _state: &DamageState,
+        reference: Peak,
+        saved: ExplicitSaved,
+        cycle: u64,
+    ) -> Result<Peak, RunError> {
+        let (dynamics, tracker) = self.parts();
+        dynamics.restore(saved.motion);
+        *tracker = saved.tracker;
+        Ok(if cycle > 0 {
+            tracker.peak(dynamics, saved.response, saved.rates)
+        } else {
+            reference
+        })
+    }
+
+    fn advance(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        peak: &mut Peak,
+        request: &mut StepRequest,
+    ) -> Result<Advance, RunError> {
+        let (load, settings) = (self.load, self.settings);
+        let control = self.solver.dofs().control;
+        let (dynamics, tracker) = self.parts();
         // Step to the next peak; the field of a step is that of its start.
-        cycle += 1;
+        let cycle = request.cycle + 1;
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
         let first_step = dynamics.steps;
+        let y_start = state.y.clone();
         while dynamics.steps < peak_step {
             if dynamics.steps.is_multiple_of(PROGRESS_STEPS) {
                 let done = (dynamics.steps - first_step) as f64 / (peak_step - first_step) as f64;
-                for o in observers.iter_mut() {
-                    o.within_cycle(cycle, done);
-                }
+                (request.progress)(done);
             }
-            // A cycle is ~1e5 steps: answer Ctrl-C within the cycle (the
-            // rows written so far stay).
+            // A cycle is ~1e5 steps: answer Ctrl-C within the cycle.
             if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
-                && interrupt.load(std::sync::atomic::Ordering::Relaxed)
+                && request
+                    .interrupt
+                    .load(std::sync::atomic::Ordering::Relaxed)
             {
-                if let (Some(cp), Some(saved)) = (checkpoints.as_mut(), at_peak.as_ref()) {
-                    (cp.sink)(saved)?;
-                }
-                break 'cycles StopReason::Interrupted;
+                return Ok(Advance::Interrupted);
             }
             dynamics.step(&model.lattice, &model.law, &tracker.factors);
             let at_peak = dynamics.steps == peak_step;
             if at_peak || dynamics.steps.is_multiple_of(settings.damage_interval) {
-                tracker.update(model, &mut state, &dynamics, true, at_peak);
+                tracker.update(model, state, dynamics, true, at_peak);
             }
         }
         let response = match control {
@@ -442,42 +350,45 @@ fn run_in_pool(
             Control::Stress => dynamics.platen_displacement().unwrap_or(f64::NAN),
         };
         if !response.is_finite() {
-            return Err(RunError::Solve(SolveError::Analysis(format!(
-                "the explicit motion diverged at cycle {cycle} (time step {:.3e} s too large?)",
-                settings.dt
-            ))));
+            return Err(RunError::Diverged {
+                cycle,
+                dt: settings.dt,
+            });
         }
-        peak = tracker.peak(&dynamics, response);
-        let rate_d = Growth::damage_rates(&model.l2r, &damage_at_peak, &state.y, 1);
-        damage_at_peak.clone_from(&state.damage);
-        let Some(g) = growth.as_mut() else { continue };
-        g.accumulate(&state, &peak.field, &peak.pairs);
-        if !state.has_failed_intact() {
-            continue;
+        let rates = (0..y_start.len())
+            .map(|c| {
+                if state.broken[c] || state.damage[c] >= 1.0 {
+                    0.0
+                } else {
+                    state.y[c] - y_start[c]
+                }
+            })
+            .collect();
+        *peak = tracker.peak(dynamics, response, rates);
+        Ok(Advance::Cycles(1))
+    }
+
+    fn after_events(
+        &mut self,
+        _model: &Model,
+        state: &DamageState,
+        _events: &Events,
+    ) -> Result<Resolved, RunError> {
+        let (_, tracker) = self.parts();
+        tracker.refresh_factors(state);
+        Ok(Resolved::Kept)
+    }
+
+    fn save(&self, peak: &Peak) -> ExplicitSaved {
+        let (Some(dynamics), Some(tracker)) = (self.dynamics.as_ref(), self.tracker.as_ref())
+        else {
+            unreachable!("the run loop starts a stepper before it saves it")
+        };
+        ExplicitSaved {
+            motion: dynamics.save(),
+            tracker: tracker.clone(),
+            response: peak.response,
+            rates: peak.rates.clone(),
         }
-        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
-        unstable = events.unstable;
-        resets += events.resets;
-        ruptures.extend(events.ruptures);
-        if events.separated {
-            break StopReason::Separated;
-        }
-        if let Some(fragment) = &events.fragment {
-            fragment_particles = fragment.iter().filter(|f| **f).count();
-        }
-        if events.changed {
-            tracker.refresh_factors(&state);
-            damage_at_peak.clone_from(&state.damage);
-        }
-    };
-    Ok(RunResult {
-        history,
-        stop,
-        solves: solver.solves,
-        wall: start.elapsed(),
-        state,
-        ruptures,
-        fragment_particles,
-        grounded_at: None,
-    })
+    }
 }

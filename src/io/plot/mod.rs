@@ -10,7 +10,7 @@ pub mod map;
 use std::path::{Path, PathBuf};
 
 use crate::case::Case;
-use crate::drive::run_loop::HistoryRow;
+use crate::drive::history::HistoryRow;
 use crate::fracture::growth::Rupture;
 use crate::model::boundary::Control;
 use crate::theory;

@@ -3,7 +3,7 @@
 
 use super::{mm, references, simulate, stress_plate, Check, Gate};
 use crate::case::Case;
-use crate::drive::run_loop::HistoryRow;
+use crate::drive::history::HistoryRow;
 use crate::theory;
 
 /// The centre-cracked plate of SPEC §5 (80 x 120 mm, 1.25 MPa) with

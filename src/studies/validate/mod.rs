@@ -272,6 +272,7 @@ pub fn simulate(case: &Case) -> RunResult {
             progress: false,
             interrupt: &stop,
             resume: false,
+            threads: None,
         },
     )
     .expect("validation case runs")

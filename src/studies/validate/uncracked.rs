@@ -3,7 +3,7 @@
 
 use super::{life, mm, references, simulate, strain_plate, stress_plate, Check};
 use crate::case::Case;
-use crate::drive::run_loop::{cycles_to_stiffness, HistoryRow};
+use crate::drive::history::{cycles_to_stiffness, HistoryRow};
 use crate::lattice::{Lattice, PlateSpec};
 use crate::laws::damage::LoadRatio;
 use crate::theory;

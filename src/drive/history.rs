@@ -1,0 +1,155 @@
+//! What a run records at each solved state: the history row (SPEC §8),
+//! the stop criteria and why a run ended.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::boundary::DofMap;
+use crate::model::state::DamageState;
+use crate::model::{Model, Peak};
+
+/// Stiffness ratio below which the plate counts as cut through: only
+/// fully damaged contacts with their residual stiffness still join the parts.
+pub const SEPARATION_RATIO: f64 = 1e-3;
+
+/// Why a run ended.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// `stop.max_cycles` reached.
+    MaxCycles,
+    /// The stiffness ratio reached `stop.stiffness_ratio`.
+    StiffnessRatio,
+    /// A tip's K_max reached the toughness `paris.toughness`.
+    UnstableFracture,
+    /// The stiffness matrix stayed singular even with the ground springs
+    /// added at the first mechanism.
+    Mechanism,
+    /// The crack length reached `stop.crack_length`.
+    CrackLength,
+    /// The stiffness ratio fell below [`SEPARATION_RATIO`]: damage has cut
+    /// the section and the plate no longer carries the load.
+    Separated,
+    /// The user interrupted the run (Ctrl-C); everything up to the last row is written.
+    Interrupted,
+}
+
+/// One row of the history (SPEC §8).
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    /// Completed cycles N.
+    pub cycle: u64,
+    /// Stiffness ratio (SPEC §7), -.
+    pub stiffness_ratio: f64,
+    /// Mean damage of intact contacts, -.
+    pub damage_mean: f64,
+    /// Largest damage of intact contacts, -.
+    pub damage_max: f64,
+    /// Crack length, m (0 without a crack).
+    pub crack_length: f64,
+    /// Broken contacts.
+    pub broken: usize,
+    /// Intact contacts at D = 1 (fully damaged, residual stiffness).
+    pub failed: usize,
+    /// Contacts reset from D = 1 to 0 so far (crack growth only).
+    pub resets: u64,
+    /// Solves so far, the undamaged reference included.
+    pub solves: u64,
+    /// Cycles of the step that led here (0 for the reference).
+    pub jump: u64,
+    /// Reaction force, N (imposed strain) or platen displacement, m (imposed stress).
+    pub response: f64,
+}
+
+/// The counters of a run that a history row reports besides the state.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct RowCounters {
+    /// Completed cycles.
+    pub cycle: u64,
+    /// Contacts reset so far.
+    pub resets: u64,
+    /// Solves so far.
+    pub solves: u64,
+    /// Cycles of the step that led here.
+    pub jump: u64,
+}
+
+impl HistoryRow {
+    /// The row of a solved state: `undamaged` is the reference response.
+    pub fn of(
+        model: &Model,
+        state: &DamageState,
+        peak: &Peak,
+        dofs: &DofMap,
+        undamaged: f64,
+        counters: RowCounters,
+    ) -> Self {
+        let (damage_mean, damage_max) = state.damage_stats();
+        Self {
+            cycle: counters.cycle,
+            stiffness_ratio: dofs.stiffness_ratio(peak.response, undamaged),
+            damage_mean,
+            damage_max,
+            crack_length: model.crack_length(state),
+            broken: state.broken_count(),
+            failed: state.failed_count(),
+            resets: counters.resets,
+            solves: counters.solves,
+            jump: counters.jump,
+            response: peak.response,
+        }
+    }
+}
+
+/// The limits a run stops at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Cycles to run at most.
+    pub max_cycles: u64,
+    /// Stop once the stiffness ratio is at or below this, -.
+    pub stiffness_stop: Option<f64>,
+    /// Stop once the crack length reaches this, m.
+    pub crack_stop: Option<f64>,
+}
+
+impl Limits {
+    /// Why the run stops at `row`, if it does.
+    pub fn reached(
+        &self,
+        row: &HistoryRow,
+        unstable: bool,
+        interrupt: &AtomicBool,
+    ) -> Option<StopReason> {
+        if unstable {
+            Some(StopReason::UnstableFracture)
+        } else if self
+            .stiffness_stop
+            .is_some_and(|s| row.stiffness_ratio <= s)
+        {
+            Some(StopReason::StiffnessRatio)
+        } else if self.crack_stop.is_some_and(|a| row.crack_length >= a) {
+            Some(StopReason::CrackLength)
+        } else if row.stiffness_ratio < SEPARATION_RATIO {
+            Some(StopReason::Separated)
+        } else if row.cycle >= self.max_cycles {
+            Some(StopReason::MaxCycles)
+        } else if interrupt.load(Ordering::Relaxed) {
+            Some(StopReason::Interrupted)
+        } else {
+            None
+        }
+    }
+}
+
+/// The cycle at which the stiffness ratio of `history` first reaches `ratio`,
+/// interpolated linearly between the two rows around it.
+pub fn cycles_to_stiffness(history: &[HistoryRow], ratio: f64) -> Option<f64> {
+    let k = history.iter().position(|r| r.stiffness_ratio <= ratio)?;
+    if k == 0 {
+        return Some(0.0);
+    }
+    let (a, b) = (&history[k - 1], &history[k]);
+    let f = (a.stiffness_ratio - ratio) / (a.stiffness_ratio - b.stiffness_ratio);
+    Some(a.cycle as f64 + f * (b.cycle - a.cycle) as f64)
+}

@@ -1,0 +1,272 @@
+//! The quasi-static stepper (SPEC §3-4): the lattice is solved at the load
+//! peaks with the sparse Cholesky solver, the damage of a cycle is
+//! integrated exactly in Y, and the adaptive jump controller
+//! ([`crate::drive::jump`]) skips cycles where nothing changes fast.
+//!
+//! Cycle by cycle, the damage is held at its start-of-cycle value during
+//! the cycle: one solve per cycle. With jumps, each step of ΔN cycles
+//! advances Y with the variable-step second-order Adams-Bashforth formula
+//! (the rates of this state and of the previous step), solves there, and is
+//! redone with half the cycles when the controlling contact's rate moved by
+//! more than the rate tolerance: one solve per accepted step. A jump of one
+//! cycle is a plain cycle-by-cycle step, so both agree wherever the
+//! controller cannot jump (at the start, around contact failures).
+
+use serde::{Deserialize, Serialize};
+
+use crate::drive::jump::{self, JumpParams};
+use crate::drive::run_loop::{Events, RunError};
+use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
+use crate::laws::contact::ContactField;
+use crate::model::boundary::DofMap;
+use crate::model::state::DamageState;
+use crate::model::{Model, Peak};
+use crate::solver::quasi_static::{Preconditioner, QuasiStatic, SolveError};
+
+/// Ground spring per free DOF, as a fraction of kn, that the solver gets
+/// once damage leaves a mechanism (a cluster hinged on one contact). A
+/// connected lattice of n particles moves by about `n · 1e-9` relative under
+/// it; a hinged cluster carries no load and stays put.
+pub const GROUND_SPRING: f64 = 1e-9;
+
+/// Solves the peak of `state` once and evaluates everything the damage
+/// law and the outputs need (contact field, pairs, equivalent strains,
+/// rates).
+pub fn solve_peak(
+    model: &Model,
+    solver: &mut QuasiStatic,
+    state: &DamageState,
+) -> Result<Peak, SolveError> {
+    let factors = state.stiffness_factors();
+    let u = solver.solve(&model.lattice, &model.law, &factors)?;
+    let field = ContactField::evaluate(&model.lattice, &model.law, &factors, &u);
+    let response = solver.dofs().response(&model.lattice, &u, &field);
+    Ok(model.peak(state, u, field, response))
+}
+
+/// Rates at the start of the last accepted step and its length, for the
+/// two-step scheme.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct PreviousStep {
+    rates: Vec<f64>,
+    cycles: u64,
+}
+
+/// The quasi-static stepper's part of a checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct QuasiStaticSaved {
+    /// Rates and length of the previous step (two-step scheme).
+    previous: Option<PreviousStep>,
+    /// Particles anchored to ground as fragments.
+    anchored: Option<Vec<bool>>,
+    /// Ground springs (N/m), 0 if none.
+    ground: f64,
+    /// Solves so far.
+    pub solves: u64,
+    /// Numeric factorisations so far.
+    pub factorisations: u64,
+    /// Conjugate-gradient iterations so far.
+    pub iterations: u64,
+    /// With factorisation reuse: the factorisation before the current
+    /// state's solve, so that the resumed run repeats that solve.
+    pub preconditioner: Option<Preconditioner>,
+}
+
+/// Advances the lattice by solves at the load peaks.
+pub struct QuasiStaticStepper {
+    /// The solver (its counters and timings are the run's).
+    pub solver: QuasiStatic,
+    /// Jump controller (None: cycle by cycle).
+    jump: Option<JumpParams>,
+    previous: Option<PreviousStep>,
+    anchored: Option<Vec<bool>>,
+}
+
+impl QuasiStaticStepper {
+    /// With `solver`, jumping with `jump` (None: cycle by cycle).
+    pub fn new(solver: QuasiStatic, jump: Option<JumpParams>) -> Self {
+        Self {
+            solver,
+            jump,
+            previous: None,
+            anchored: None,
+        }
+    }
+
+    /// [`solve_peak`]; when damage has left a mechanism (the matrix is
+    /// singular), the solver gets ground springs of [`GROUND_SPRING`]` · kn`
+    /// on every particle from then on and the solve is repeated once.
+    pub fn evaluate(&mut self, model: &Model, state: &DamageState) -> Result<Peak, SolveError> {
+        match solve_peak(model, &mut self.solver, state) {
+            Err(SolveError::Singular { .. }) if self.solver.ground_stiffness() == 0.0 => {
+                self.solver
+                    .ground_springs(GROUND_SPRING * model.law.springs.kn);
+                solve_peak(model, &mut self.solver, state)
+            }
+            peak => peak,
+        }
+    }
+
+    /// One jump of `choice.cycles` (or fewer) cycles with the variable-step
+    /// Adams-Bashforth scheme of second order: with `r = ΔN / ΔN_prev`,
+    /// `Y += ΔN ((1 + r/2) y_n - (r/2) y_(n-1))` (forward Euler on the first
+    /// jump), each contact's increment kept ≥ 0. The solve at the end state
+    /// gives the next rates; when the controlling contact's rate moved by
+    /// more than the rate tolerance, the jump is redone with half the
+    /// cycles. Returns the new state, its solved peak and the cycles jumped.
+    fn two_step(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        peak: &Peak,
+        choice: jump::Jump,
+        params: &JumpParams,
+    ) -> Result<(DamageState, Peak, u64), SolveError> {
+        let l2r = &model.l2r;
+        let y0 = &peak.rates;
+        let mut cycles = choice.cycles;
+        loop {
+            let h = cycles as f64;
+            let mut next = state.clone();
+            for c in 0..y0.len() {
+                let slope = match &self.previous {
+                    Some(p) => {
+                        let r = h / p.cycles as f64;
+                        (1.0 + 0.5 * r) * y0[c] - 0.5 * r * p.rates[c]
+                    }
+                    None => y0[c],
+                };
+                next.set_y(l2r, c, state.y[c] + (h * slope).max(0.0));
+            }
+            let end = self.evaluate(model, &next)?;
+            if cycles > 1 {
+                if let Some(c) = choice.controlling {
+                    let (a, b) = (y0[c.idx()], end.rates[c.idx()]);
+                    if (b - a).abs() > params.rate_tolerance * a {
+                        cycles = (cycles / 2).max(1);
+                        continue;
+                    }
+                }
+            }
+            return Ok((next, end, cycles));
+        }
+    }
+}
+
+impl Stepper for QuasiStaticStepper {
+    type Saved = QuasiStaticSaved;
+    const INTERRUPTIBLE: bool = false;
+
+    fn dofs(&self) -> &DofMap {
+        self.solver.dofs()
+    }
+
+    fn solves(&self) -> u64 {
+        self.solver.solves
+    }
+
+    fn grounded(&self) -> bool {
+        self.solver.ground_stiffness() > 0.0
+    }
+
+    fn start(&mut self, model: &Model, state: &mut DamageState) -> Result<Peak, RunError> {
+        Ok(self.evaluate(model, state)?)
+    }
+
+    fn resume(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        _reference: Peak,
+        saved: QuasiStaticSaved,
+        _cycle: u64,
+    ) -> Result<Peak, RunError> {
+        if let Some(mask) = &saved.anchored {
+            self.solver.anchor(mask, model.law.springs.kn);
+        }
+        if saved.ground > 0.0 {
+            self.solver.ground_springs(saved.ground);
+        }
+        self.solver.resume_preconditioner(
+            &model.lattice,
+            &model.law,
+            saved.preconditioner.as_ref(),
+        )?;
+        let peak = self.evaluate(model, state)?;
+        self.solver.solves = saved.solves;
+        self.solver.factorisations = saved.factorisations;
+        self.solver.iterations = saved.iterations;
+        self.previous = saved.previous;
+        self.anchored = saved.anchored;
+        Ok(peak)
+    }
+
+    fn advance(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        peak: &mut Peak,
+        request: &mut StepRequest,
+    ) -> Result<Advance, RunError> {
+        let l2r = &model.l2r;
+        let choice = self
+            .jump
+            .map(|p| (jump::choose(l2r, state, &peak.rates, &p, request.remaining), p))
+            .filter(|(j, _)| j.cycles > 1);
+        let stepped = match choice {
+            Some((choice, params)) => self.two_step(model, state, peak, choice, &params),
+            None => {
+                // One cycle with the damage held at its start-of-cycle value.
+                let mut next = state.clone();
+                for c in 0..next.y.len() {
+                    next.set_y(l2r, c, state.y[c] + peak.rates[c]);
+                }
+                self.evaluate(model, &next).map(|p| (next, p, 1))
+            }
+        };
+        let (next, next_peak, cycles) = match stepped {
+            Ok(s) => s,
+            Err(SolveError::Singular { .. }) => return Ok(Advance::Mechanism),
+            Err(e) => return Err(e.into()),
+        };
+        self.previous = Some(PreviousStep {
+            rates: std::mem::take(&mut peak.rates),
+            cycles,
+        });
+        *state = next;
+        *peak = next_peak;
+        Ok(Advance::Cycles(cycles))
+    }
+
+    fn after_events(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        events: &Events,
+    ) -> Result<Resolved, RunError> {
+        if let Some(fragment) = &events.fragment {
+            self.solver.anchor(fragment, model.law.springs.kn);
+            self.anchored = Some(fragment.clone());
+        }
+        // A rupture or reset is an event: a fresh solve, and the two-step
+        // scheme restarts.
+        self.previous = None;
+        match self.evaluate(model, state) {
+            Ok(p) => Ok(Resolved::Solved(Box::new(p))),
+            Err(SolveError::Singular { .. }) => Ok(Resolved::Mechanism),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    fn save(&self, _peak: &Peak) -> QuasiStaticSaved {
+        QuasiStaticSaved {
+            previous: self.previous.clone(),
+            anchored: self.anchored.clone(),
+            ground: self.solver.ground_stiffness(),
+            solves: self.solver.solves,
+            factorisations: self.solver.factorisations,
+            iterations: self.solver.iterations,
+            preconditioner: self.solver.preconditioner_before_last_solve().cloned(),
+        }
+    }
+}

@@ -1,0 +1,107 @@
+//! The stepper: how a mode advances the state to the next recorded cycle.
+//! The run loop ([`crate::drive::run_loop`]) owns everything else (rows,
+//! observers, stops, checkpoints, crack events, resume).
+
+use std::sync::atomic::AtomicBool;
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use crate::drive::run_loop::{Events, RunError};
+use crate::model::boundary::DofMap;
+use crate::model::state::DamageState;
+use crate::model::{Model, Peak};
+
+/// What the loop asks of one [`Stepper::advance`].
+pub struct StepRequest<'a> {
+    /// Completed cycles at the start of the step.
+    pub cycle: u64,
+    /// Cycles the step may take at most (to the next landmark or the end).
+    pub remaining: u64,
+    /// Set when the user interrupts the run.
+    pub interrupt: &'a AtomicBool,
+    /// Reports the fraction of a long step that is done.
+    pub progress: &'a mut dyn FnMut(f64),
+}
+
+/// How a step ended.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Advance {
+    /// The state advanced by this many cycles (≥ 1) and its peak is solved.
+    Cycles(u64),
+    /// The stiffness matrix stayed singular: the lattice is a mechanism.
+    Mechanism,
+    /// The user interrupted the step before its end (the state is partly
+    /// advanced and is not recorded).
+    Interrupted,
+}
+
+/// What a stepper did after the crack rules changed the state.
+#[derive(Clone, Debug)]
+pub enum Resolved {
+    /// Nothing to solve again: the next step starts from the changed state
+    /// and the peak before the events.
+    Kept,
+    /// The changed state's peak, solved again.
+    Solved(Box<Peak>),
+    /// The changed lattice is a mechanism.
+    Mechanism,
+}
+
+/// A way of advancing a damaged lattice in cycles: quasi-static (solves at
+/// the peaks, with jumps) or explicit dynamics (time steps). Both return
+/// the same [`Peak`], with the damage rates `dY/dN` of every contact.
+pub trait Stepper {
+    /// The stepper's part of a checkpoint.
+    type Saved: Clone + Serialize + DeserializeOwned;
+
+    /// Whether [`Self::advance`] may return [`Advance::Interrupted`]; then
+    /// the loop keeps the checkpoint of the last row ready for it.
+    const INTERRUPTIBLE: bool;
+
+    /// The boundary conditions (control, stiffness ratio).
+    fn dofs(&self) -> &DofMap;
+
+    /// Solves so far, the undamaged reference included.
+    fn solves(&self) -> u64;
+
+    /// Whether ground springs hold a mechanism now.
+    fn grounded(&self) -> bool {
+        false
+    }
+
+    /// The undamaged reference peak of `state` (the initial state, cycle 0).
+    fn start(&mut self, model: &Model, state: &mut DamageState) -> Result<Peak, RunError>;
+
+    /// Back to a saved state: `state` is the checkpoint's, `reference` the
+    /// peak [`Self::start`] gave; returns the peak of `state` at `cycle`.
+    fn resume(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        reference: Peak,
+        saved: Self::Saved,
+        cycle: u64,
+    ) -> Result<Peak, RunError>;
+
+    /// Advances `state` (whose solved peak is `peak`) to the next recorded
+    /// cycle and solves its peak into `peak`.
+    fn advance(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        peak: &mut Peak,
+        request: &mut StepRequest,
+    ) -> Result<Advance, RunError>;
+
+    /// After the crack rules changed `state` (`events`).
+    fn after_events(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        events: &Events,
+    ) -> Result<Resolved, RunError>;
+
+    /// The stepper's part of a checkpoint of the current state.
+    fn save(&self, peak: &Peak) -> Self::Saved;
+}
