@@ -17,7 +17,7 @@ fn steps(c: &mut Criterion) {
     let model = Model::from_case(&case).unwrap();
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let mut state = model.initial_state();
-    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
     let dt = demfat::drive::explicit::DEFAULT_SAFETY
         * demfat::drive::explicit::critical_step(&model, 2400.0);
     let load = LoadHistory {

@@ -35,7 +35,9 @@ fn kernels(c: &mut Criterion) {
     });
     g.bench_function("triangular solves", |b| b.iter(|| solver.back_substitute()));
     g.bench_function("one cycle (solve, pairs, damage rates)", |b| {
-        b.iter(|| model.evaluate(&mut solver, black_box(&state)).unwrap())
+        b.iter(|| {
+            demfat::drive::quasi_static::solve_peak(&model, &mut solver, black_box(&state)).unwrap()
+        })
     });
     g.bench_function(
         "solve that factorises (assembly, factorisation, solves)",

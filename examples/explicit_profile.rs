@@ -14,7 +14,7 @@ fn main() {
     let mut qs =
         demfat::solver::quasi_static::QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let state = model.initial_state();
-    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
     let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
     let load = LoadHistory {
         mean: 0.0,

@@ -32,12 +32,12 @@ fn main() {
     let t_symbolic = t.elapsed();
     let state = model.initial_state();
     let t = Instant::now();
-    let peak = model.evaluate(&mut solver, &state).expect("solve");
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut solver, &state).expect("solve");
     let t_eval = t.elapsed();
     // Two more solves of the same state: the steady cost of one.
     let t = Instant::now();
     for _ in 0..2 {
-        model.evaluate(&mut solver, &state).expect("solve");
+        demfat::drive::quasi_static::solve_peak(&model, &mut solver, &state).expect("solve");
     }
     let t_again = t.elapsed() / 2;
     let tm = solver.timings;

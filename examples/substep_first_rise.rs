@@ -20,11 +20,11 @@ fn main() {
     let model = Model::from_case(&case).unwrap();
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let mut state = model.initial_state();
-    let first = model.evaluate(&mut qs, &state).unwrap();
+    let first = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
     let mut prev = vec![0.0; state.y.len()];
     for k in 1..=substeps {
         let lam = k as f64 / substeps as f64;
-        let p = model.evaluate(&mut qs, &state).unwrap();
+        let p = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
         for c in 0..state.y.len() {
             if state.broken[c] || state.damage[c] >= 1.0 {
                 continue;
@@ -42,7 +42,7 @@ fn main() {
             .enumerate()
             .filter(|(c, _)| !state.broken[*c])
             .fold((0, 0.0f64), |a, (c, x)| if *x > a.1 { (c, *x) } else { a });
-        let r = model.evaluate(&mut qs, &state).unwrap();
+        let r = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
         println!(
             "lam {:.3} Dmax {:.4} at {} stiffness {:.4}",
             lam,

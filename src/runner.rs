@@ -6,7 +6,9 @@ use std::sync::atomic::AtomicBool;
 use serde_json::json;
 
 use crate::case::{Case, Factorisation, SolverKind};
-use crate::drive::explicit::{self, integrator::Damping, ExplicitSaved, ExplicitSettings, ExplicitStepper};
+use crate::drive::explicit::{
+    self, integrator::Damping, ExplicitSaved, ExplicitSettings, ExplicitStepper,
+};
 use crate::drive::history::Limits;
 use crate::drive::observer::Observer;
 use crate::drive::quasi_static::{QuasiStaticSaved, QuasiStaticStepper};

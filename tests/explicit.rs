@@ -84,7 +84,7 @@ fn energy_is_conserved_without_damping_and_damage() {
     let model = Model::from_case(&case).unwrap();
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let state = model.initial_state();
-    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
     let limit = demfat::drive::explicit::critical_step(&model, 2400.0);
     let still = LoadHistory {
         mean: 0.0,
@@ -282,27 +282,24 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     // Checkpoints every 10 cycles of the cracked plate; resuming from cycles
     // 60 and 70 (before and after the first ruptures at 69) gives the
     // history and ruptures of the uninterrupted run.
-    use demfat::drive::explicit::ExplicitCheckpoint;
-    use demfat::drive::history::{Limits};
-use demfat::drive::run_loop::{Checkpoints};
+    use demfat::drive::explicit::ExplicitSaved;
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints, RunSettings};
     use std::sync::atomic::AtomicBool;
+    type Saved = Checkpoint<ExplicitSaved>;
     let case = bundled("explicit_cracked_plate.toml");
     let model = Model::from_case(&case).unwrap();
-    let settings = demfat::runner::explicit_settings(&case, &model).unwrap();
-    let limits = Limits {
-        max_cycles: 74,
-        stiffness_stop: None,
-        crack_stop: None,
+    let mut settings = RunSettings {
+        limits: demfat::runner::limits(&case),
+        landmarks: Vec::new(),
     };
+    settings.limits.max_cycles = 74;
     let stop = AtomicBool::new(false);
-    let run = |checkpoints: Option<Checkpoints<ExplicitCheckpoint>>,
-               resume: Option<ExplicitCheckpoint>| {
-        let mut solver = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
-        demfat::drive::explicit::run(
+    let run = |checkpoints: Option<Checkpoints<ExplicitSaved>>, resume: Option<Saved>| {
+        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
+        run(
             &model,
-            &mut solver,
+            &mut stepper,
             &settings,
-            &limits,
             &mut [],
             &stop,
             checkpoints,
@@ -310,8 +307,8 @@ use demfat::drive::run_loop::{Checkpoints};
         )
         .unwrap()
     };
-    let mut saved: Vec<ExplicitCheckpoint> = Vec::new();
-    let mut sink = |cp: &ExplicitCheckpoint| {
+    let mut saved: Vec<Saved> = Vec::new();
+    let mut sink = |cp: &Saved| {
         saved.push(cp.clone());
         Ok(())
     };
@@ -323,7 +320,7 @@ use demfat::drive::run_loop::{Checkpoints};
         None,
     );
     assert!(full.ruptures.len() >= 2, "{:?}", full.ruptures);
-    let picked: Vec<ExplicitCheckpoint> = saved
+    let picked: Vec<Saved> = saved
         .into_iter()
         .filter(|cp| cp.cycle == 60 || cp.cycle == 70)
         .collect();
@@ -349,7 +346,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
     for c in 0..state.y.len() {
         state.set_y(&model.l2r, c, 1e-3 * ((c * 29 % 97) as f64 / 97.0));
     }
-    let peak = model.evaluate(&mut qs, &state).unwrap();
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
     let load = LoadHistory {
         mean: 0.0,
         amplitude: 1.0,
@@ -399,4 +396,139 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
         grew += (full_state.y != state.y) as usize;
     }
     assert!(grew > 100, "the damage grew in only {grew} of 200 steps");
+}
+
+/// The cell data `name` of a `.vtp` file of the series, as f64.
+fn vtp_cells(path: &std::path::Path, name: &str) -> Vec<f64> {
+    use vtkio::model::{Attribute, DataSet, Piece};
+    let vtk = vtkio::Vtk::import(path).unwrap();
+    let DataSet::PolyData { pieces, .. } = vtk.data else {
+        panic!("{}: not PolyData", path.display())
+    };
+    let Piece::Inline(piece) = &pieces[0] else {
+        panic!("{}: piece not inline", path.display())
+    };
+    let attribute = piece
+        .data
+        .cell
+        .iter()
+        .find(|a| a.name() == name)
+        .unwrap_or_else(|| panic!("{}: no cell data {name}", path.display()));
+    let Attribute::DataArray(array) = attribute else {
+        panic!("{name}: not a data array")
+    };
+    array.data.clone().cast_into::<f64>().unwrap()
+}
+
+#[test]
+fn explicit_vtk_tips_follow_the_tip_rule() {
+    // The explicit cracked plate with VTK every cycle: after cycle 0 (the
+    // quasi-static reference) the tips come from the Y each contact gained
+    // in the cycle that led to the row, by SPEC §5's rule. Recomputed here
+    // from the files' own y, damage and broken fields, the flags agree; and
+    // they are a few contacts at the crack ends, not every contact touching
+    // the crack (which zero rates would flag).
+    use demfat::fracture::growth::Growth;
+    use demfat::lattice::ids::ContactId;
+    use demfat::model::state::DamageState;
+    let dir = temp_dir("vtk-tips");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
+    )
+    .unwrap()
+    .replace("max_cycles = 112", "max_cycles = 3")
+        + "\n[output]\nvtk = true\n";
+    let path = dir.join("tips.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let run = run_cli_args(&path, &out, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let case = Case::from_file(&path).unwrap();
+    let model = Model::from_case(&case).unwrap();
+    let file = |n: u64| out.join(format!("vtk/cycle_{n:06}.vtp"));
+    for n in [2, 3] {
+        let y = vtp_cells(&file(n), "y");
+        let y_before = vtp_cells(&file(n - 1), "y");
+        let state = DamageState {
+            damage: vtp_cells(&file(n), "damage"),
+            broken: vtp_cells(&file(n), "broken")
+                .iter()
+                .map(|b| *b > 0.5)
+                .collect(),
+            y: y.clone(),
+        };
+        let tip: Vec<bool> = vtp_cells(&file(n), "tip")
+            .iter()
+            .map(|t| *t > 0.5)
+            .collect();
+        let after: Vec<f64> = (0..y.len())
+            .map(|c| {
+                let gained = if state.broken[c] || state.damage[c] >= 1.0 {
+                    0.0
+                } else {
+                    y[c] - y_before[c]
+                };
+                y[c] + gained
+            })
+            .collect();
+        let rate_d = Growth::damage_rates(&model.l2r, &state.damage, &after, 1);
+        let expected: Vec<bool> = (0..y.len())
+            .map(|c| {
+                !state.broken[c]
+                    && Growth::is_tip(&model, &state, &rate_d, ContactId::from_usize(c))
+            })
+            .collect();
+        assert_eq!(tip, expected, "cycle {n}");
+        let touching = (0..y.len())
+            .filter(|&c| {
+                !state.broken[c]
+                    && model
+                        .lattice
+                        .neighbours(ContactId::from_usize(c))
+                        .any(|k| state.broken[k.idx()])
+            })
+            .count();
+        let tips = tip.iter().filter(|t| **t).count();
+        assert!(
+            (1..=4).contains(&tips) && tips < touching,
+            "cycle {n}: {tips} tips of {touching} contacts touching the crack"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn explicit_history_is_byte_identical_at_one_and_two_threads() {
+    // SPEC §6: deterministic for a given thread count, and the passes have
+    // no shared writes, so one and two threads give the same bits.
+    let dir = temp_dir("threads");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_small_plate.toml"),
+    )
+    .unwrap()
+    .replace("max_cycles = 6", "max_cycles = 2");
+    let path = dir.join("small.toml");
+    std::fs::write(&path, text).unwrap();
+    let mut histories = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.join(format!("t{threads}"));
+        let run = run_cli_args(&path, &out, &["--threads", threads]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(
+            summary.contains(&format!("\"threads\": {threads}")),
+            "{summary}"
+        );
+        histories.push(std::fs::read(out.join("history.csv")).unwrap());
+    }
+    assert_eq!(histories[0], histories[1]);
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -211,10 +211,7 @@ fn stops_at_the_crack_length() {
     case.geometry.crack_half_length = Some(0.01);
     case.stop.crack_length = Some(0.01);
     let result = simulate(&case);
-    assert_eq!(
-        result.stop,
-        demfat::drive::history::StopReason::CrackLength
-    );
+    assert_eq!(result.stop, demfat::drive::history::StopReason::CrackLength);
     assert_eq!(result.cycles(), 0);
 }
 
@@ -536,7 +533,8 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
     // instead, or the correction rebuilt in other groups, the last bits
     // differ).
     use demfat::case::{Case, Factorisation};
-    use demfat::drive::run_loop::{run_from, Checkpoints, DriverCheckpoint};
+    use demfat::drive::quasi_static::{QuasiStaticSaved, QuasiStaticStepper};
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
     use demfat::model::Model;
     use demfat::solver::quasi_static::{QuasiStatic, Reuse};
     use std::sync::atomic::AtomicBool;
@@ -552,11 +550,11 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
         let solver = || {
             let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
             s.set_reuse(Some(reuse));
-            s
+            QuasiStaticStepper::new(s, Some(case.solver.jump_params))
         };
         let stop = AtomicBool::new(false);
-        let mut saved: Vec<DriverCheckpoint> = Vec::new();
-        let mut sink = |cp: &DriverCheckpoint| {
+        let mut saved: Vec<Checkpoint<QuasiStaticSaved>> = Vec::new();
+        let mut sink = |cp: &Checkpoint<QuasiStaticSaved>| {
             saved.push(cp.clone());
             Ok(())
         };
@@ -565,7 +563,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
             sink: &mut sink,
         };
         let mut first = solver();
-        let full = run_from(
+        let full = run(
             &model,
             &mut first,
             &settings,
@@ -575,18 +573,21 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
             None,
         )
         .unwrap();
-        assert!(first.factorisations < first.solves, "{mode:?}");
+        assert!(
+            first.solver.factorisations < first.solver.solves,
+            "{mode:?}"
+        );
         // Checkpoints whose state's solve could use the old factor: with
         // reuse, any whose factor was not stale; with updates, those right
         // after a cycle's events (the state's solve is the one after them).
-        let after_events = |cp: &DriverCheckpoint| {
+        let after_events = |cp: &Checkpoint<QuasiStaticSaved>| {
             cp.ruptures.last().is_some_and(|r| r.cycle == cp.cycle)
                 || cp.history.last().is_some_and(|row| row.resets < cp.resets)
         };
-        let iterated: Vec<DriverCheckpoint> = saved
+        let iterated: Vec<Checkpoint<QuasiStaticSaved>> = saved
             .into_iter()
             .filter(|cp| {
-                let fresh = cp.preconditioner.as_ref().is_some_and(|p| !p.stale);
+                let fresh = cp.stepper.preconditioner.as_ref().is_some_and(|p| !p.stale);
                 fresh && (mode == Factorisation::Reuse || after_events(cp))
             })
             .collect();
@@ -598,7 +599,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
         for k in [0, iterated.len() / 2, iterated.len() - 1] {
             let cp = iterated[k].clone();
             let at = cp.cycle;
-            let resumed = run_from(
+            let resumed = run(
                 &model,
                 &mut solver(),
                 &settings,

@@ -8,9 +8,10 @@
 //!   which one reaches it;
 //! - the remaining cycles allow it.
 //!
-//! The driver then re-solves at the predicted state, halves the jump when the
-//! controlling contact's rate moved by more than `rate_tolerance`, and
-//! averages the two rates (Heun).
+//! The quasi-static stepper ([`crate::drive::quasi_static`]) then advances
+//! Y by the second-order Adams-Bashforth formula, solves at the new state
+//! (one solve per accepted step), and halves the jump when the controlling
+//! contact's rate moved by more than `rate_tolerance`.
 
 use crate::lattice::ids::ContactId;
 use crate::laws::damage::L2r;

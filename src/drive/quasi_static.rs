@@ -211,7 +211,12 @@ impl Stepper for QuasiStaticStepper {
         let l2r = &model.l2r;
         let choice = self
             .jump
-            .map(|p| (jump::choose(l2r, state, &peak.rates, &p, request.remaining), p))
+            .map(|p| {
+                (
+                    jump::choose(l2r, state, &peak.rates, &p, request.remaining),
+                    p,
+                )
+            })
             .filter(|(j, _)| j.cycles > 1);
         let stepped = match choice {
             Some((choice, params)) => self.two_step(model, state, peak, choice, &params),

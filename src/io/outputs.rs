@@ -11,7 +11,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use crate::drive::history::{HistoryRow};
+use crate::drive::history::HistoryRow;
 use crate::drive::observer::{Observer, ObserverState};
 use crate::model::boundary::Control;
 use crate::model::state::DamageState;
@@ -153,7 +153,6 @@ impl HistoryCsv {
         self.cadence.last_written = Some(r.cycle);
         Ok(())
     }
-
 }
 
 impl Observer for HistoryCsv {
@@ -228,7 +227,6 @@ impl Progress {
             last: String::new(),
         }
     }
-
 }
 
 impl Observer for Progress {

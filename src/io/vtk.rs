@@ -19,7 +19,7 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, IOBuffer, PolyDataPiece, Version, VertexNumbers, Vtk,
 };
 
-use crate::drive::history::{HistoryRow};
+use crate::drive::history::HistoryRow;
 use crate::drive::observer::{Observer, ObserverState};
 use crate::fracture::growth::Growth;
 use crate::io::outputs::Cadence;

@@ -133,7 +133,13 @@ impl Model {
     /// their contact field and the response read from them: pair stresses,
     /// equivalent strains and the damage rate `dY/dN` of every contact for
     /// one cycle at this state.
-    pub fn peak(&self, state: &DamageState, u: Vec<f64>, field: ContactField, response: f64) -> Peak {
+    pub fn peak(
+        &self,
+        state: &DamageState,
+        u: Vec<f64>,
+        field: ContactField,
+        response: f64,
+    ) -> Peak {
         let pairs = PairField::evaluate(self.pair_inputs(state, &field));
         let strains = ContactStrains::average(&self.lattice, &pairs);
         let rates = strains

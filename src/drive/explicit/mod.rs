@@ -19,7 +19,9 @@ use crate::drive::run_loop::{Events, RunError};
 use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
 use crate::lattice::ids::ContactId;
 use crate::laws::damage::Anchor;
-use crate::laws::pairs::{mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField};
+use crate::laws::pairs::{
+    mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField,
+};
 use crate::model::boundary::{top_reaction, Control, DofMap};
 use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
 use crate::model::{Model, Peak};
@@ -204,7 +206,6 @@ fn grow_damage(
         });
 }
 
-
 /// The explicit stepper's part of a checkpoint: the motion, the damage
 /// law's strain history, and the last peak's response and rates.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -333,9 +334,7 @@ impl Stepper for ExplicitStepper {
             }
             // A cycle is ~1e5 steps: answer Ctrl-C within the cycle.
             if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
-                && request
-                    .interrupt
-                    .load(std::sync::atomic::Ordering::Relaxed)
+                && request.interrupt.load(std::sync::atomic::Ordering::Relaxed)
             {
                 return Ok(Advance::Interrupted);
             }
