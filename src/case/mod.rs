@@ -164,8 +164,9 @@ impl Case {
 
     /// Parses and validates the text of a case file.
     pub fn from_toml(text: &str) -> Result<Self, CaseError> {
+        let de = toml::Deserializer::parse(text).map_err(|e| syntax_error(text, &e))?;
         let file: raw::CaseFile =
-            toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
+            serde_path_to_error::deserialize(de).map_err(|e| typed_error(text, &e))?;
         Self::validate(file)
     }
 
@@ -263,6 +264,7 @@ impl Case {
         positive("loading.frequency", l.frequency)?;
 
         let s = &f.solver;
+        let jump = solver_keys(s)?;
         let mut jump_params = JumpParams::default();
         if let Some(t) = s.damage_tolerance {
             jump_params.damage_tolerance = in_open_unit("solver.damage_tolerance", t)?;
@@ -362,7 +364,7 @@ impl Case {
             },
             solver: Solver {
                 kind: s.kind,
-                jump: s.jump,
+                jump,
                 jump_params,
                 time_step,
                 damping,
@@ -382,6 +384,44 @@ impl Case {
                 checkpoint_every: checkpoint_every as u64,
             },
         })
+    }
+}
+
+/// Checks that `[solver]` holds only keys of its `kind` and returns
+/// `solver.jump` (required for the quasi-static kind, false for the
+/// explicit one).
+fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
+    let (kind, foreign) = match s.kind {
+        SolverKind::Quasistatic => (
+            "quasistatic",
+            [
+                ("time_step", s.time_step.is_some()),
+                ("damping", s.damping.is_some()),
+                ("damage_interval", s.damage_interval.is_some()),
+                ("", false),
+            ],
+        ),
+        SolverKind::Explicit => (
+            "explicit",
+            [
+                ("jump", s.jump.is_some()),
+                ("damage_tolerance", s.damage_tolerance.is_some()),
+                ("rate_tolerance", s.rate_tolerance.is_some()),
+                ("factorisation", s.factorisation.is_some()),
+            ],
+        ),
+    };
+    if let Some((key, _)) = foreign.iter().find(|(_, present)| *present) {
+        return Err(CaseError(format!(
+            "key 'solver.{key}' does not apply to solver.kind = \"{kind}\": remove it"
+        )));
+    }
+    match (s.kind, s.jump) {
+        (SolverKind::Quasistatic, Some(jump)) => Ok(jump),
+        (SolverKind::Quasistatic, None) => Err(CaseError(
+            "missing key 'solver.jump': true for adaptive jumps, false for cycle by cycle".into(),
+        )),
+        (SolverKind::Explicit, _) => Ok(false),
     }
 }
 
@@ -428,51 +468,64 @@ fn in_open_unit(key: &str, v: f64) -> Result<f64, CaseError> {
     }
 }
 
-/// Turns a TOML or serde error into one line naming the key.
-fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
+/// The line (1-based) of byte `pos` of `text`.
+fn line_of(text: &str, pos: usize) -> usize {
+    text[..pos.min(text.len())].matches('\n').count() + 1
+}
+
+/// A TOML syntax error: the line and, where the line holds one, its key.
+fn syntax_error(text: &str, e: &toml::de::Error) -> CaseError {
     let msg = e.message().trim().replace('\n', " ");
     let Some(span) = e.span() else {
-        return CaseError(format!("case file: {msg}"));
+        return CaseError(format!("TOML syntax error: {msg}"));
     };
-    let line_no = text[..span.start.min(text.len())].matches('\n').count() + 1;
-    let table = enclosing_table(text, span.start);
-    let field = |prefix: &str| -> Option<String> {
-        let start = msg.find(prefix)? + prefix.len();
-        let rest = &msg[start..];
+    let line_no = line_of(text, span.start);
+    match key_on_line(text, span.start) {
+        Some(key) => {
+            let table = enclosing_table(text, span.start);
+            let key = if table.is_empty() {
+                key
+            } else {
+                format!("{table}.{key}")
+            };
+            CaseError(format!(
+                "TOML syntax error at line {line_no} (key '{key}'): {msg}"
+            ))
+        }
+        None => CaseError(format!("TOML syntax error at line {line_no}: {msg}")),
+    }
+}
+
+/// An error of the typed parse: the key path comes from the parse itself
+/// (`serde_path_to_error`), the field that is missing or unknown from
+/// serde's own `missing_field` / `unknown_field` errors.
+fn typed_error(text: &str, e: &serde_path_to_error::Error<toml::de::Error>) -> CaseError {
+    let inner = e.inner();
+    let msg = inner.message().trim().replace('\n', " ");
+    let path: Vec<String> = e
+        .path()
+        .iter()
+        .filter_map(|s| match s {
+            serde_path_to_error::Segment::Map { key } => Some(key.clone()),
+            serde_path_to_error::Segment::Seq { index } => Some(index.to_string()),
+            _ => None,
+        })
+        .collect();
+    let line = inner.span().map(|s| line_of(text, s.start));
+    let quoted = |prefix: &str| -> Option<String> {
+        let rest = msg.strip_prefix(prefix)?;
         Some(rest[..rest.find('`')?].to_string())
     };
-    let join = |t: &str, k: &str| {
-        if t.is_empty() {
-            k.to_string()
-        } else {
-            format!("{t}.{k}")
+    // The path ends at the table that lacks a field, or at the unknown key.
+    let join = |field: &str| {
+        let mut p = path.clone();
+        if p.last().map(String::as_str) != Some(field) {
+            p.push(field.to_string());
         }
+        p.join(".")
     };
-    if let Some(key) = field("unknown field `") {
-        let expected = msg
-            .split_once(", expected")
-            .map(|(_, e)| e.replace('`', ""))
-            .unwrap_or_default();
-        let expected = expected
-            .trim()
-            .trim_start_matches("one of")
-            .trim()
-            .to_string();
-        // An unknown [table] header names its own path; a key joins its table.
-        let line_start = text[..span.start].rfind('\n').map_or(0, |i| i + 1);
-        let key = match table_at_span(text, line_start)
-            .filter(|_| text[line_start..].trim_start().starts_with('['))
-        {
-            Some(header) => header,
-            None => join(&table, &key),
-        };
-        return CaseError(format!(
-            "line {line_no}: unknown key '{key}' (expected {expected})"
-        ));
-    }
-    if let Some(key) = field("missing field `") {
-        // The span covers the table that lacks the key.
-        let key = join(&table_at_span(text, span.start).unwrap_or(table), &key);
+    if let Some(field) = quoted("missing field `") {
+        let key = join(&field);
         let what = if TABLES.contains(&key.as_str()) {
             "table"
         } else {
@@ -480,28 +533,18 @@ fn describe_toml_error(text: &str, e: &toml::de::Error) -> CaseError {
         };
         return CaseError(format!("missing {what} '{key}': it is required"));
     }
-    let is_value_error = [
-        "invalid type",
-        "invalid value",
-        "unknown variant",
-        "invalid length",
-    ]
-    .iter()
-    .any(|p| msg.starts_with(p));
-    match key_on_line(text, span.start) {
-        Some(key) if is_value_error => {
-            let key = join(&table, &key);
-            let msg = msg.replace('`', "'");
-            CaseError(format!("line {line_no}: key '{key}': {msg}"))
-        }
-        Some(key) => {
-            let key = join(&table, &key);
-            CaseError(format!(
-                "TOML syntax error at line {line_no} (key '{key}'): {msg}"
-            ))
-        }
-        None => CaseError(format!("TOML syntax error at line {line_no}: {msg}")),
+    let at = line.map_or(String::new(), |l| format!("line {l}: "));
+    if let Some(field) = quoted("unknown field `") {
+        let expected = msg
+            .split_once(", expected")
+            .map(|(_, e)| e.replace('`', ""))
+            .unwrap_or_default();
+        let expected = expected.trim().trim_start_matches("one of").trim();
+        let key = join(&field);
+        return CaseError(format!("{at}unknown key '{key}' (expected {expected})"));
     }
+    let msg = msg.replace('`', "'");
+    CaseError(format!("{at}key '{}': {msg}", path.join(".")))
 }
 
 /// The required tables of a case file.
@@ -525,25 +568,6 @@ fn enclosing_table(text: &str, pos: usize) -> String {
         }
     }
     table
-}
-
-/// When the span starts at a `[table]` header, that table.
-fn table_at_span(text: &str, pos: usize) -> Option<String> {
-    let rest = text.get(pos..)?.trim_start();
-    if rest.starts_with('[') {
-        let line = rest.lines().next()?;
-        return Some(
-            line.trim_start_matches('[')
-                .split(']')
-                .next()?
-                .trim()
-                .to_string(),
-        );
-    }
-    if pos == 0 {
-        return Some(String::new());
-    }
-    None
 }
 
 /// The key of a `key = value` line containing byte `pos`.

@@ -83,7 +83,7 @@ pub enum Factorisation {
 #[serde(deny_unknown_fields)]
 pub struct Solver {
     pub kind: SolverKind,
-    pub jump: bool,
+    pub jump: Option<bool>,
     pub damage_tolerance: Option<f64>,
     pub rate_tolerance: Option<f64>,
     pub time_step: Option<f64>,
