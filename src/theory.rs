@@ -8,6 +8,10 @@
 //!   `D(N) = ((1-α) N ΔY)^(1/(1-α))` and the stiffness ratio is `1 - D`.
 //! - Imposed stress σ0: `ε̄ = σ0/(E0 (1-D))`, so
 //!   `dN = D^(-α) (1-D)^(β+1) dD (β+1) / (C (σ0/E0)^(β+1) g(R))`.
+//!
+//! Everything here is written from the law's parameters (α, β, C) alone:
+//! no method of the model's [`L2r`] is called, so that a fault in the
+//! model's damage law shows in the validation instead of cancelling out.
 
 use crate::laws::damage::{L2r, LoadRatio};
 
@@ -25,14 +29,16 @@ pub fn ratio_factor(law: &L2r, ratio: LoadRatio) -> f64 {
 pub fn strain_cycles_to_damage(law: &L2r, strain: f64, ratio: LoadRatio, d: f64) -> f64 {
     let per_cycle =
         law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
-    law.y_of_damage(d) / per_cycle
+    let q = 1.0 - law.alpha;
+    d.powf(q) / q / per_cycle
 }
 
 /// Imposed strain: damage after `n` cycles.
 pub fn strain_damage_after(law: &L2r, strain: f64, ratio: LoadRatio, n: f64) -> f64 {
     let per_cycle =
         law.c / (law.beta + 1.0) * strain.powf(law.beta + 1.0) * ratio_factor(law, ratio);
-    law.damage(n * per_cycle)
+    let q = 1.0 - law.alpha;
+    (q * n * per_cycle).powf(1.0 / q).min(1.0)
 }
 
 /// Imposed stress `stress` (Pa) on a material of modulus `young` (Pa):

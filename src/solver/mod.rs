@@ -1,19 +1,27 @@
-//! Solvers of the lattice's equilibrium.
+//! The quasi-static solver of the lattice's equilibrium: the assembled
+//! stiffness and its sparse Cholesky factorisation (faer), one solve per
+//! load peak; the core of the design.
 //!
-//! - [`quasi_static`]: assembled stiffness and sparse Cholesky (faer), one
-//!   solve per load peak; the core of the design.
-//! - [`pcg`]: preconditioned conjugate gradients, with an older
-//!   factorisation as the preconditioner (factorisation reuse).
-//! - [`low_rank`]: the exact (Woodbury) correction of an older factorisation
-//!   for a few changed contacts (factorisation updates after a cycle's
-//!   ruptures and resets, and the reuse's preconditioner), built from
-//!   [`projection`]: forward substitutions of sparse columns.
-//! - [`ordering`]: nested dissection of the particle graph;
-//!   [`substructure`]: the factorisation in two halves at once.
+//! - [`quasi_static`]: the solver (assembly, anchors, ground springs, solves).
+//! - [`pattern`]: the fixed sparsity pattern, the value slots of each
+//!   contact and the ordering; [`ordering`]: nested dissection of the
+//!   particle graph.
+//! - [`factor`]: the factorisation in use, whole or in two halves at once
+//!   ([`substructure`]).
+//! - [`updates`], [`reuse`]: factorisation updates and reuse: the exact
+//!   (Woodbury) correction of an older factor for a few changed contacts
+//!   ([`low_rank`], built from [`projection`]: forward substitutions of
+//!   sparse columns), and conjugate gradients ([`pcg`]) preconditioned by it.
+//! - [`error`]: why a solve failed, and its timings.
 
+pub mod error;
+pub mod factor;
 pub mod low_rank;
 pub mod ordering;
+pub mod pattern;
 pub mod pcg;
 pub mod projection;
 pub mod quasi_static;
+pub mod reuse;
 pub mod substructure;
+pub mod updates;

@@ -289,7 +289,7 @@ impl Half {
     }
 
     fn flops(&self) -> f64 {
-        super::quasi_static::factor_flops(&self.symbolic)
+        super::pattern::factor_flops(&self.symbolic)
     }
 
     /// A column's rows in the half, in the half's numbering (the separator
