@@ -178,7 +178,7 @@ fn explicit_follows_the_quasi_static_stiffness_curve() {
 
 #[test]
 fn explicit_and_quasi_static_break_the_same_contacts_in_the_same_order() {
-    // Issue 4's cracked cross-check: cases/explicit_cracked_plate.toml (d =
+    // The cracked cross-check: cases/explicit_cracked_plate.toml (d =
     // 4 mm, a0 = 5 mm, strain 6e-5, Paris) explicitly and quasi-statically.
     // The stiffness agrees within 2 % until a contact nears D = 1 (cycle
     // 64; 0.5 % at cycle 60); the first four ruptures are the same contacts in the same order (both tips

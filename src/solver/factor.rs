@@ -1,5 +1,5 @@
 //! The numeric factorisation in use: one sparse Cholesky factor of the whole
-//! K ([`Whole`]) or the two halves of the first nested-dissection cut
+//! K (`Whole`) or the two halves of the first nested-dissection cut
 //! ([`crate::solver::substructure`]), with their solves and the forward
 //! substitutions that factorisation updates need.
 

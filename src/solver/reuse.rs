@@ -15,13 +15,13 @@ pub struct Reuse {
     pub max_iterations: usize,
     /// A contact whose stiffness factor moved from its value at the
     /// factorisation by more than this fraction of its present value enters
-    /// the exact low-rank correction of the factor ([`LowRank`]); the
+    /// the exact low-rank correction of the factor ([`crate::solver::low_rank::LowRank`]); the
     /// smaller changes of the others are left to the iterations. Infinite:
     /// no correction.
     pub track: f64,
     /// Most columns of the correction (two a contact); fewer where they
     /// would cost more than half a factorisation
-    /// ([`QuasiStatic::update_budget`]). A solve that needs more
+    /// ([`crate::solver::quasi_static::QuasiStatic::update_budget`]). A solve that needs more
     /// refactorises.
     pub max_columns: usize,
 }

@@ -106,7 +106,7 @@ fn stiffness_at(history: &[HistoryRow], n: u64) -> f64 {
 /// stiffness, each next to what the independent implementation measured.
 ///
 /// The path, the tips and a(N) against Paris to 20 mm are gated for the
-/// issue's reference (a0 = 10 mm to 20.5 mm, at every d); longer cracks
+/// reference case (a0 = 10 mm to 20.5 mm, at every d); longer cracks
 /// are reported. The Paris gate is ±20 %: the lattice's ΔK from the damage
 /// path runs 1.1-1.5 × Tada's (faster growth), and a rupture waits for the
 /// first whole cycle at which the tip is at D = 1 with N_c past its Paris
@@ -309,7 +309,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     checks
 }
 
-/// A bound that gates the reference case and is reported elsewhere
+/// A bound that gates the reference case and is reported elsewhere
 /// (with the bound in the note).
 fn bounded(gated: bool, name: String, measured: f64, bound: f64, note: &str) -> Check {
     if gated {
