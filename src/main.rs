@@ -163,7 +163,7 @@ fn run(
                         .unwrap_or(demfat::runner::DEFAULT_LIFE_RATIO),
                 );
                 println!(
-                    "{}: {} cycles, {} solves, {:.3} s, stop: {:?}, stiffness ratio {:.4}{}; wrote {}",
+                    "{}: {} cycles, {} solves, {:.3} s, stop: {}, stiffness ratio {:.4}{}; wrote {}",
                     path.display(),
                     result.cycles(),
                     result.solves,
@@ -264,7 +264,7 @@ fn kcal(path: &std::path::Path, out: &std::path::Path) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    match demfat::io::outputs::write_kcal(&out.join("kcal.csv"), &rows) {
+    match demfat::studies::kcal::write_kcal(&out.join("kcal.csv"), &rows) {
         Ok(()) => {
             for r in &rows {
                 println!(

@@ -2,6 +2,7 @@
 //! `demfat validate --full` adds d = 1 mm and the d = 2 mm jump check.
 
 use approx::assert_relative_eq;
+use demfat::studies::fixtures::ARTICLE_PARIS as ARTICLE;
 use demfat::studies::validate::{self, Check, Gate};
 
 fn assert_gates_pass(checks: &[Check]) {
@@ -79,7 +80,8 @@ fn k_calibration_against_tada() {
 #[test]
 fn paris_theory_reproduces_the_spec_numbers() {
     let r = validate::references().crack_growth;
-    let n = |a0: f64, a1: f64| demfat::theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.08, a0, a1);
+    let n =
+        |a0: f64, a1: f64| demfat::theory::paris_cycles(ARTICLE.c, ARTICLE.m, 1.25e6, 0.08, a0, a1);
     for (got, want) in [
         (n(0.010, 0.020), r.paris_a0_10mm_to_20mm),
         (n(0.010, 0.030), r.paris_a0_10mm_to_30mm),

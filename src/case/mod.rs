@@ -8,6 +8,7 @@
 //! assert_eq!(case.geometry.diameter, 0.002);
 //! ```
 
+mod build;
 pub mod raw;
 
 use serde::Serialize;
@@ -18,6 +19,7 @@ use crate::laws::damage::{L2r, LoadRatio};
 use crate::laws::material::Elastic;
 use crate::model::boundary::Control;
 
+pub use crate::laws::paris::Paris;
 pub use raw::{Factorisation, SolverKind};
 
 /// A case-file error: one line naming the key and the rule.
@@ -49,19 +51,6 @@ impl Geometry {
             diameter: self.diameter,
         }
     }
-}
-
-/// Paris-law parameters (crack growth), SI.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Paris {
-    /// Coefficient c, m/cycle/(Pa·√m)^m.
-    pub c: f64,
-    /// Exponent m.
-    pub m: f64,
-    /// Threshold ΔK_th, Pa·√m.
-    pub threshold: Option<f64>,
-    /// Toughness K_c, Pa·√m.
-    pub toughness: Option<f64>,
 }
 
 /// Cyclic loading.

@@ -35,6 +35,27 @@ pub enum StopReason {
     Interrupted,
 }
 
+impl StopReason {
+    /// The name `summary.json` writes (`stop_reason`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MaxCycles => "max_cycles",
+            Self::StiffnessRatio => "stiffness_ratio",
+            Self::UnstableFracture => "unstable_fracture",
+            Self::Mechanism => "mechanism",
+            Self::CrackLength => "crack_length",
+            Self::Separated => "separated",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One row of the history (SPEC §8).
 #[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRow {
@@ -152,4 +173,27 @@ pub fn cycles_to_stiffness(history: &[HistoryRow], ratio: f64) -> Option<f64> {
     let (a, b) = (&history[k - 1], &history[k]);
     let f = (a.stiffness_ratio - ratio) / (a.stiffness_ratio - b.stiffness_ratio);
     Some(a.cycle as f64 + f * (b.cycle - a.cycle) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StopReason;
+
+    #[test]
+    fn stop_names_are_the_summary_names() {
+        for stop in [
+            StopReason::MaxCycles,
+            StopReason::StiffnessRatio,
+            StopReason::UnstableFracture,
+            StopReason::Mechanism,
+            StopReason::CrackLength,
+            StopReason::Separated,
+            StopReason::Interrupted,
+        ] {
+            assert_eq!(
+                serde_json::to_value(stop).unwrap(),
+                serde_json::Value::from(stop.name())
+            );
+        }
+    }
 }

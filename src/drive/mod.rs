@@ -3,6 +3,7 @@
 //! load peaks with adaptive jumps ([`quasi_static`], [`jump`]) and the
 //! explicit dynamics of the article ([`explicit`]).
 
+pub mod error;
 pub mod explicit;
 pub mod history;
 pub mod jump;

@@ -14,9 +14,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
-use crate::drive::run_loop::{Events, RunError};
-use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
+use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::state::DamageState;

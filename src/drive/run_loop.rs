@@ -12,16 +12,16 @@ use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::drive::error::RunError;
 use crate::drive::history::{HistoryRow, Limits, RowCounters, StopReason};
 use crate::drive::observer::{save_all, Observer, ObserverState};
-use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
+use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::lattice::ids::ParticleId;
 use crate::model::boundary::Control;
 use crate::model::state::DamageState;
 use crate::model::Model;
-use crate::solver::quasi_static::SolveError;
 
 /// What the loop needs besides the stepper: when to stop and which cycles
 /// it must land on.
@@ -113,54 +113,6 @@ impl RunResult {
     pub fn cycles_to_stiffness(&self, ratio: f64) -> Option<f64> {
         crate::drive::history::cycles_to_stiffness(&self.history, ratio)
     }
-}
-
-/// Why a run failed.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// A solve failed.
-    #[error(transparent)]
-    Solve(#[from] SolveError),
-    /// An observer could not write.
-    #[error("writing output failed: {0}")]
-    Io(#[from] std::io::Error),
-    /// The explicit motion blew up.
-    #[error("the explicit motion diverged at cycle {cycle} (time step {dt:.3e} s too large?)")]
-    Diverged {
-        /// The cycle being integrated.
-        cycle: u64,
-        /// The time step, s.
-        dt: f64,
-    },
-    /// The worker threads could not be started.
-    #[error("cannot start the worker threads: {0}")]
-    Threads(String),
-    /// The checkpoint to resume from does not fit this run.
-    #[error("the checkpoint is of format version {found}, this demfat writes {expected}: run without --resume to start again")]
-    CheckpointVersion {
-        /// The checkpoint's version.
-        found: u32,
-        /// [`CHECKPOINT_VERSION`].
-        expected: u32,
-    },
-}
-
-/// What resolving the contacts at D = 1 of one state led to.
-#[derive(Clone, Debug)]
-pub struct Events {
-    /// The damage state changed (ruptures or resets).
-    pub changed: bool,
-    /// A tip reached the toughness.
-    pub unstable: bool,
-    /// Contacts reset.
-    pub resets: u64,
-    /// The ruptures, already passed to the observers.
-    pub ruptures: Vec<Rupture>,
-    /// The ruptures cut the section.
-    pub separated: bool,
-    /// After ruptures: the particles that left as fragments (their
-    /// contacts are now broken).
-    pub fragment: Option<Vec<bool>>,
 }
 
 /// Runs the cycles of `model` with `stepper` from the undamaged state, or

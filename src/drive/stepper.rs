@@ -7,10 +7,29 @@ use std::sync::atomic::AtomicBool;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use crate::drive::run_loop::{Events, RunError};
+use crate::drive::error::RunError;
+use crate::fracture::growth::Rupture;
 use crate::model::boundary::DofMap;
 use crate::model::state::DamageState;
 use crate::model::{Model, Peak};
+
+/// What resolving the contacts at D = 1 of one state led to.
+#[derive(Clone, Debug)]
+pub struct Events {
+    /// The damage state changed (ruptures or resets).
+    pub changed: bool,
+    /// A tip reached the toughness.
+    pub unstable: bool,
+    /// Contacts reset.
+    pub resets: u64,
+    /// The ruptures, already passed to the observers.
+    pub ruptures: Vec<Rupture>,
+    /// The ruptures cut the section.
+    pub separated: bool,
+    /// After ruptures: the particles that left as fragments (their
+    /// contacts are now broken).
+    pub fragment: Option<Vec<bool>>,
+}
 
 /// What the loop asks of one [`Stepper::advance`].
 pub struct StepRequest<'a> {

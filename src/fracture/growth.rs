@@ -18,11 +18,11 @@
 //!   first). A contact at D = 1 that is not a tip, or fails the criterion,
 //!   is reset to D = 0 and regains its stiffness.
 
-use crate::case::Paris;
 use crate::lattice::ids::ContactId;
 use crate::laws::contact::ContactField;
 use crate::laws::damage::L2r;
 use crate::laws::pairs::{contact_stress, PairField};
+use crate::laws::paris::Paris;
 use crate::model::state::DamageState;
 use crate::model::Model;
 
@@ -266,15 +266,10 @@ impl Growth {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::studies::validate::centre_cracked_plate;
+    use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
     use approx::assert_relative_eq;
 
-    const PARIS: Paris = Paris {
-        c: 3e-10,
-        m: 1.03,
-        threshold: None,
-        toughness: None,
-    };
+    const PARIS: Paris = ARTICLE_PARIS;
 
     fn field(dn: f64, n: f64, dt: f64, t: f64) -> ContactField {
         ContactField {

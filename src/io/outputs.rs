@@ -262,26 +262,6 @@ impl Observer for Progress {
     }
 }
 
-/// Writes `kcal.csv`: `a` (m), `k_lattice`, `k_tada` (Pa·√m), `k_ratio` (-),
-/// `g` (J/m²).
-pub fn write_kcal(path: &Path, rows: &[crate::studies::kcal::KcalRow]) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let mut w = csv::Writer::from_writer(BufWriter::new(File::create(path)?));
-    w.write_record(["a", "k_lattice", "k_tada", "k_ratio", "g"])?;
-    for r in rows {
-        w.write_record([
-            r.a.to_string(),
-            r.k_lattice.to_string(),
-            r.k_tada.to_string(),
-            (r.k_lattice / r.k_tada).to_string(),
-            r.g.to_string(),
-        ])?;
-    }
-    w.flush()
-}
-
 /// Writes `events.csv`, one row per contact rupture, flushed as it comes:
 /// `cycle` (cycles), `contact` (index), `x`, `y` (m, midpoint),
 /// `crack_length` (m, after the rupture), `delta_g` (J/m²), `delta_k`

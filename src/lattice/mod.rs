@@ -6,10 +6,9 @@
 //! `n - 1`, shifted by `r`. Row `i` lies at `y = r + i sqrt(3)/2 d`. The
 //! number of rows is `round(height / (sqrt(3)/2 d)) + 1`.
 //!
-//! The topology is built once. Domains other than the full rectangle are made
-//! by dropping particles with a predicate ([`Lattice::hexagonal`]); an initial
-//! crack is a set of contacts that start broken (see [`crate::model::crack`]), so the
-//! sparsity pattern never changes.
+//! The topology is built once. An initial crack is a set of contacts that
+//! start broken (see [`crate::model::crack`]), so the sparsity pattern never
+//! changes.
 //!
 //! ```
 //! use demfat::lattice::{Lattice, PlateSpec};
@@ -167,17 +166,8 @@ pub struct Lattice {
 }
 
 impl Lattice {
-    /// The full rectangular plate of SPEC §1.
+    /// The hexagonal packing of the full rectangular plate of SPEC §1.
     pub fn rectangle(spec: &PlateSpec) -> Result<Self, LatticeError> {
-        Self::hexagonal(spec, |_, _| true)
-    }
-
-    /// The hexagonal packing of the plate's rectangle, keeping the particles
-    /// whose centre `(x, y)` satisfies `keep` (holes, notches).
-    pub fn hexagonal(
-        spec: &PlateSpec,
-        keep: impl Fn(f64, f64) -> bool,
-    ) -> Result<Self, LatticeError> {
         let d = spec.diameter;
         let r = 0.5 * d;
         let n = spec.full_row_len();
@@ -204,16 +194,12 @@ impl Lattice {
             let mut line = Vec::with_capacity(row_len(row));
             for k in 0..row_len(row) {
                 let x = x_of(row, k);
-                if keep(x, y) {
-                    let id = ParticleId::from_usize(particles.len());
-                    particles.x.push(x);
-                    particles.y.push(y);
-                    particles.row.push(row as u32);
-                    members.push(id);
-                    line.push(Some(id));
-                } else {
-                    line.push(None);
-                }
+                let id = ParticleId::from_usize(particles.len());
+                particles.x.push(x);
+                particles.y.push(y);
+                particles.row.push(row as u32);
+                members.push(id);
+                line.push(Some(id));
             }
             grid.push(line);
         }

@@ -41,16 +41,6 @@ impl Sym2 {
         }
     }
 
-    /// Trace `xx + yy`.
-    pub fn trace(&self) -> f64 {
-        self.xx + self.yy
-    }
-
-    /// Normal component along the unit vector `a`: `a·T·a`.
-    pub fn normal(&self, a: [f64; 2]) -> f64 {
-        self.xx * a[0] * a[0] + 2.0 * self.xy * a[0] * a[1] + self.yy * a[1] * a[1]
-    }
-
     /// Principal values `(σ_I, σ_II)`, `σ_I ≥ σ_II`, without the angle.
     #[inline]
     pub fn principal_values(&self) -> (f64, f64) {

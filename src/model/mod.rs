@@ -7,13 +7,11 @@ pub mod boundary;
 pub mod crack;
 pub mod state;
 
-use crate::case::Case;
-use crate::lattice::{Lattice, LatticeError};
+use crate::lattice::Lattice;
 use crate::laws::contact::{ContactField, ContactLaw};
 use crate::laws::damage::{L2r, LoadRatio};
-use crate::laws::material::{Elastic, Springs};
+use crate::laws::material::Elastic;
 use crate::laws::pairs::{ContactStrains, PairField, PairGeometry, PairInputs};
-use crate::model::boundary::DofMap;
 use crate::model::crack::CrackLine;
 use crate::model::state::DamageState;
 
@@ -40,7 +38,7 @@ pub struct Model {
     /// Initial crack half-length a0, m (none: uncracked).
     pub initial_crack: Option<f64>,
     /// Paris law: crack growth (none: damage only).
-    pub paris: Option<crate::case::Paris>,
+    pub paris: Option<crate::laws::paris::Paris>,
 }
 
 /// The solved peak of one cycle.
@@ -61,41 +59,6 @@ pub struct Peak {
 }
 
 impl Model {
-    /// Builds the model of a case: lattice and laws. Contacts crossing the
-    /// initial crack start broken (see [`Model::initial_state`]).
-    ///
-    /// # Errors
-    /// When the plate holds fewer than two rows of two discs.
-    pub fn from_case(case: &Case) -> Result<Self, LatticeError> {
-        let lattice = Lattice::rectangle(&case.geometry.plate())?;
-        let thickness = case.geometry.thickness;
-        let law = ContactLaw {
-            springs: Springs::from_elastic(case.material, thickness),
-        };
-        Ok(Self {
-            pair_geometry: PairGeometry::new(&lattice),
-            crack: CrackLine::centre(&lattice, case.geometry.width),
-            initial_crack: case.geometry.crack_half_length,
-            paris: case.paris,
-            lattice,
-            elastic: case.material,
-            thickness,
-            law,
-            l2r: case.damage,
-            ratio: case.loading.ratio,
-        })
-    }
-
-    /// The boundary conditions of a case's loading.
-    pub fn dofs(&self, case: &Case) -> DofMap {
-        DofMap::new(
-            &self.lattice,
-            case.loading.control,
-            case.loading.amplitude,
-            self.thickness,
-        )
-    }
-
     /// The undamaged state, with the contacts across the initial crack broken.
     pub fn initial_state(&self) -> DamageState {
         let mut state = DamageState::undamaged(self.lattice.contacts.len());

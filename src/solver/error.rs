@@ -14,9 +14,10 @@ pub enum SolveError {
         /// Size of the system.
         size: usize,
     },
-    /// The symbolic analysis failed (out of memory).
-    #[error("sparse Cholesky analysis failed: {0}")]
-    Analysis(String),
+    /// The symbolic analysis or its workspace failed (out of memory, or an
+    /// index past the index type's range).
+    #[error("the sparse Cholesky analysis failed: {0}")]
+    Analysis(#[from] faer::sparse::FaerError),
 }
 
 /// Wall time spent in each phase, for benchmarks.

@@ -13,7 +13,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_lower_triangular_transpose_in_place,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
 use super::low_rank::{Column, LowRank};
@@ -48,15 +48,14 @@ pub(super) struct Whole {
 impl Whole {
     /// Analyses K (size `n`, upper triangle `(col_ptr, row_idx)`), in the
     /// order it is numbered.
-    pub(super) fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<Self, String> {
+    pub(super) fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<Self, FaerError> {
         let pattern = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
         let symbolic = factorize_symbolic_cholesky(
             pattern,
             Side::Upper,
             SymmetricOrdering::Identity,
             CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| format!("{e:?}"))?;
+        )?;
         // The supernodal factorisation reads the lower triangle, the
         // simplicial one the upper.
         let side = match symbolic.raw() {
@@ -67,7 +66,7 @@ impl Whole {
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
-        let mem = MemBuffer::try_new(req).map_err(|e| format!("{e:?}"))?;
+        let mem = MemBuffer::try_new(req)?;
         Ok(Self {
             factor: vec![0.0; symbolic.len_val()],
             symbolic,
@@ -191,11 +190,10 @@ impl Factor {
     /// `x ← K⁻¹ x` with the last factorisation.
     pub(super) fn solve_in_place(&mut self, x: &mut [f64]) {
         let n = x.len();
-        let x = MatMut::from_column_major_slice_mut(x, n, 1);
         match self {
             Factor::Whole(w) => LltRef::new(&w.symbolic, &w.factor).solve_in_place_with_conj(
                 Conj::No,
-                x,
+                MatMut::from_column_major_slice_mut(x, n, 1),
                 Par::Seq,
                 MemStack::new(&mut w.mem),
             ),
@@ -212,10 +210,7 @@ impl Factor {
         let correct = |z: &mut [&mut [f64]]| low_rank.correct(z);
         match self {
             Factor::Whole(w) => w.solve_with(x, correct),
-            Factor::Halves(h) => {
-                let n = x.len();
-                h.solve_with(MatMut::from_column_major_slice_mut(x, n, 1), correct);
-            }
+            Factor::Halves(h) => h.solve_with(x, correct),
         }
     }
 

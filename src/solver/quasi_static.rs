@@ -86,7 +86,6 @@ impl QuasiStatic {
 
     /// [`Self::new`] with the choice of a whole or a split factorisation.
     pub fn with_split(lattice: &Lattice, dofs: DofMap, split: Split) -> Result<Self, SolveError> {
-        let analysis = |e: String| SolveError::Analysis(e);
         let (order, halves) = node_ordering(lattice, &dofs);
         let dofs = dofs.renumbered(&order);
         let n = dofs.free_count();
@@ -99,11 +98,11 @@ impl QuasiStatic {
         // factorisation reads the other triangle.
         let (side, factor, (col_ptr, row_idx)) = if let Some(lens) = halves {
             let pattern = build_pattern(lattice, &dofs, Side::Lower);
-            let h = Halves::new(lens, n, &pattern.0, &pattern.1).map_err(analysis)?;
+            let h = Halves::new(lens, n, &pattern.0, &pattern.1)?;
             (Side::Lower, Factor::Halves(Box::new(h)), pattern)
         } else {
             let pattern = build_pattern(lattice, &dofs, Side::Upper);
-            let w = Whole::new(n, &pattern.0, &pattern.1).map_err(analysis)?;
+            let w = Whole::new(n, &pattern.0, &pattern.1)?;
             let side = w.side;
             let pattern = match side {
                 Side::Upper => pattern,

@@ -34,6 +34,8 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 
+use faer::sparse::FaerError;
+
 use super::low_rank::Column;
 use super::projection::{Projection, Reach, SupernodalView};
 
@@ -54,9 +56,8 @@ struct Half {
     values: Vec<f64>,
     symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
+    /// Scratch of the factorisation and of one right-hand side's solves.
     mem: MemBuffer,
-    /// Scratch for solves with several right-hand sides, and how many.
-    wide: (MemBuffer, usize),
     /// The separator block `L_Sh` of the factor (lower triangular).
     l_s: Mat<f64>,
 }
@@ -83,7 +84,7 @@ impl Half {
         size: usize,
         col_ptr: &[usize],
         row_idx: &[usize],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, FaerError> {
         let local = |g: usize| {
             if (start..start + len).contains(&g) {
                 Some(g - start)
@@ -136,13 +137,12 @@ impl Half {
                 supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
                 ..Default::default()
             },
-        )
-        .map_err(|e| format!("{e:?}"))?;
+        )?;
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
-        let mem = MemBuffer::try_new(req).map_err(|e| format!("{e:?}"))?;
+        let mem = MemBuffer::try_new(req)?;
         Ok(Self {
             start,
             len,
@@ -153,7 +153,6 @@ impl Half {
             from,
             symbolic,
             mem,
-            wide: (MemBuffer::new(StackReq::EMPTY), 1),
             l_s: Mat::zeros(m, m),
         })
     }
@@ -212,28 +211,15 @@ impl Half {
         Ok(())
     }
 
-    /// Scratch for solves with `cols` right-hand sides: the
-    /// factorisation's (it covers one), or one grown for more.
-    fn solve_scratch(&mut self, cols: usize) -> MemBuffer {
-        if cols > self.wide.1 {
-            let req = self.symbolic.solve_in_place_scratch::<f64>(cols, Par::Seq);
-            self.wide = (MemBuffer::new(req), cols);
-        }
-        let buffer = if cols <= 1 {
-            &mut self.mem
-        } else {
-            &mut self.wide.0
-        };
-        std::mem::replace(buffer, MemBuffer::new(StackReq::EMPTY))
+    /// The solve scratch, taken out for a substitution (one right-hand
+    /// side); [`Self::return_scratch`] puts it back.
+    fn solve_scratch(&mut self) -> MemBuffer {
+        std::mem::replace(&mut self.mem, MemBuffer::new(StackReq::EMPTY))
     }
 
     /// Gives back the buffer of [`Self::solve_scratch`].
-    fn return_scratch(&mut self, cols: usize, mem: MemBuffer) {
-        if cols <= 1 {
-            self.mem = mem;
-        } else {
-            self.wide.0 = mem;
-        }
+    fn return_scratch(&mut self, mem: MemBuffer) {
+        self.mem = mem;
     }
 
     /// Forward substitution of the half's rows of the columns of `x`:
@@ -244,14 +230,14 @@ impl Half {
         w.as_mut()
             .subrows_mut(0, self.len)
             .copy_from(x.subrows(self.start, self.len));
-        let mut mem = self.solve_scratch(k);
+        let mut mem = self.solve_scratch();
         self.supernodal().l_solve_with_conj(
             Conj::No,
             w.as_mut(),
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        self.return_scratch(k, mem);
+        self.return_scratch(mem);
         let mut g = Mat::<f64>::zeros(m, k);
         matmul(
             g.as_mut(),
@@ -276,14 +262,14 @@ impl Half {
             1.0,
             Par::Seq,
         );
-        let mut mem = self.solve_scratch(k);
+        let mut mem = self.solve_scratch();
         self.supernodal().l_transpose_solve_with_conj(
             Conj::No,
             w.as_mut(),
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        self.return_scratch(k, mem);
+        self.return_scratch(mem);
         w.truncate(self.len, k);
         w
     }
@@ -336,7 +322,7 @@ impl Halves {
         size: usize,
         col_ptr: &[usize],
         row_idx: &[usize],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, FaerError> {
         let separator = lens[0] + lens[1];
         let halves = [
             Half::new(0, lens[0], separator, size, col_ptr, row_idx)?,
@@ -418,8 +404,8 @@ impl Halves {
         Ok(())
     }
 
-    /// Solves `K X = F` in place for the columns of `x` (F on entry).
-    pub fn solve_in_place(&mut self, x: MatMut<'_, f64>) {
+    /// Solves `K x = f` in place (f on entry).
+    pub fn solve_in_place(&mut self, x: &mut [f64]) {
         self.solve_with(x, |_| {});
     }
 
@@ -480,11 +466,12 @@ impl Halves {
     }
 
     /// [`Self::solve_in_place`] with `between` applied to the vector
-    /// between the forward and the back substitution (one right-hand
-    /// side): the halves' `[y_h; s_h]` (spaces 0 and 1, of which the rows
+    /// between the forward and the back substitution: the halves' `[y_h; s_h]` (spaces 0 and 1, of which the rows
     /// of `y_h` belong to `L⁻¹ f`) and the separator's `L_Σ⁻¹ (..)` (space
     /// 2), the coordinates of [`Self::project`].
-    pub fn solve_with(&mut self, mut x: MatMut<'_, f64>, between: impl FnOnce(&mut [&mut [f64]])) {
+    pub fn solve_with(&mut self, x: &mut [f64], between: impl FnOnce(&mut [&mut [f64]])) {
+        let n = x.len();
+        let mut x = MatMut::from_column_major_slice_mut(x, n, 1);
         let [a, b] = &mut self.halves;
         let xr = x.as_ref();
         let ((mut wa, ga), (mut wb, gb)) = rayon::join(|| a.forward(xr), || b.forward(xr));
@@ -495,13 +482,11 @@ impl Halves {
         x_s -= &gb;
         // Σ = L Lᵀ: forward, then backward.
         solve_lower_triangular_in_place(self.schur.as_ref(), x_s.as_mut(), Par::Seq);
-        if x.ncols() == 1 {
-            between(&mut [
-                wa.col_as_slice_mut(0),
-                wb.col_as_slice_mut(0),
-                x_s.col_as_slice_mut(0),
-            ]);
-        }
+        between(&mut [
+            wa.col_as_slice_mut(0),
+            wb.col_as_slice_mut(0),
+            x_s.col_as_slice_mut(0),
+        ]);
         solve_upper_triangular_in_place(self.schur.transpose(), x_s.as_mut(), Par::Seq);
         let [a, b] = &mut self.halves;
         let xs = x_s.as_ref();

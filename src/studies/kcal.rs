@@ -106,3 +106,22 @@ pub fn calibrate(case: &Case) -> Result<Vec<KcalRow>, KcalError> {
     }
     Ok(rows)
 }
+/// Writes `kcal.csv`: `a` (m), `k_lattice`, `k_tada` (Pa·√m), `k_ratio` (-),
+/// `g` (J/m²).
+pub fn write_kcal(path: &std::path::Path, rows: &[KcalRow]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(std::fs::File::create(path)?));
+    w.write_record(["a", "k_lattice", "k_tada", "k_ratio", "g"])?;
+    for r in rows {
+        w.write_record([
+            r.a.to_string(),
+            r.k_lattice.to_string(),
+            r.k_tada.to_string(),
+            (r.k_lattice / r.k_tada).to_string(),
+            r.g.to_string(),
+        ])?;
+    }
+    w.flush()
+}

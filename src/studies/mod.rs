@@ -1,6 +1,8 @@
 //! Studies built on runs: the validation suite ([`validate`]), parameter
-//! sweeps ([`sweep`]) and the static K-calibration ([`kcal`]).
+//! sweeps ([`sweep`]), the static K-calibration ([`kcal`]) and the
+//! article's specimens as cases ([`fixtures`]).
 
+pub mod fixtures;
 pub mod kcal;
 pub mod sweep;
 pub mod validate;

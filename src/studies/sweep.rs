@@ -11,7 +11,6 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use crate::case::Case;
-use crate::drive::history::StopReason;
 use crate::io::plot::chart::{Chart, Legend, Mark, Series};
 use crate::runner::{run_case, Failure, RunOptions, DEFAULT_LIFE_RATIO};
 
@@ -177,7 +176,7 @@ pub fn run(
                 match run_case(&m.case, &opts) {
                     Ok((_, r)) => Outcome {
                         cycles: r.cycles(),
-                        stop: stop_name(r.stop),
+                        stop: r.stop.name().to_string(),
                         life: r.cycles_to_stiffness(
                             m.case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO),
                         ),
@@ -215,13 +214,6 @@ fn failed(stop: String) -> Outcome {
         crack_length: 0.0,
         solves: 0,
     }
-}
-
-fn stop_name(stop: StopReason) -> String {
-    serde_json::to_value(stop)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_else(|| format!("{stop:?}"))
 }
 
 fn write_csv(

@@ -14,9 +14,9 @@ pub mod stable;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::drive::error::RunError;
 use crate::drive::quasi_static::solve_peak;
-use crate::drive::run_loop::{Events, RunError};
-use crate::drive::stepper::{Advance, Resolved, StepRequest, Stepper};
+use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
 use crate::lattice::ids::ContactId;
 use crate::laws::damage::Anchor;
 use crate::laws::pairs::{

@@ -1,21 +1,10 @@
 //! Validation of the centre-cracked plate (SPEC §5): K-calibration against
 //! Tada and fatigue crack growth next to the independent figures.
 
-use super::{mm, references, simulate, stress_plate, Check, Gate};
-use crate::case::Case;
+use super::{mm, references, simulate, Check, Gate};
 use crate::drive::history::HistoryRow;
+use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
 use crate::theory;
-
-/// The centre-cracked plate of SPEC §5 (80 x 120 mm, 1.25 MPa) with
-/// crack half-length `a0` and disc diameter `d`.
-pub fn centre_cracked_plate(a0: f64, d: f64) -> Case {
-    let mut case = stress_plate();
-    case.geometry.height = 0.120;
-    case.geometry.diameter = d;
-    case.geometry.thickness = d;
-    case.geometry.crack_half_length = Some(a0);
-    case
-}
 
 /// Static K-calibration against Tada (SPEC §5) at each diameter; with two
 /// or more diameters, the largest error must shrink with d.
@@ -116,12 +105,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     let gated = reference && until <= 0.0205 + 1e-12;
     let r = references().crack_growth;
     let mut case = centre_cracked_plate(a0, d);
-    case.paris = Some(crate::case::Paris {
-        c: 3e-10,
-        m: 1.03,
-        threshold: None,
-        toughness: None,
-    });
+    case.paris = Some(ARTICLE_PARIS);
     case.stop.crack_length = Some(until);
     case.stop.stiffness_ratio = None;
     case.stop.max_cycles = 2000;
@@ -223,8 +207,8 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
             continue;
         }
         let paris = theory::paris_cycles(
-            3e-10,
-            1.03,
+            ARTICLE_PARIS.c,
+            ARTICLE_PARIS.m,
             case.loading.amplitude,
             case.geometry.width,
             a0,
@@ -338,12 +322,7 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
         .map(|f| {
             let mut case = centre_cracked_plate(a0, d);
             case.loading.amplitude *= f;
-            case.paris = Some(crate::case::Paris {
-                c: 3e-10,
-                m: 1.03,
-                threshold: None,
-                toughness: None,
-            });
+            case.paris = Some(ARTICLE_PARIS);
             case.stop.crack_length = Some(target);
             case.stop.stiffness_ratio = None;
             case.stop.max_cycles = 2000;
@@ -359,7 +338,7 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
     cycles.sort_by(f64::total_cmp);
     let median = cycles[cycles.len() / 2];
     let (lo, hi) = (factors[0], factors[factors.len() - 1]);
-    let paris = theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.080, a0, target);
+    let paris = theory::paris_cycles(ARTICLE_PARIS.c, ARTICLE_PARIS.m, 1.25e6, 0.080, a0, target);
     vec![Check::info(
         format!(
             "crack growth a0 = {} mm, d = {}: median cycles to 20.5 mm, load x {lo}-{hi} ({} runs)",
@@ -387,12 +366,7 @@ pub fn fig18_stiffness(a0s: &[f64]) -> Vec<Check> {
     for &a0 in a0s {
         let mut case = centre_cracked_plate(a0, 0.002);
         case.geometry.crack_half_length = (a0 > 0.0).then_some(a0);
-        case.paris = Some(crate::case::Paris {
-            c: 3e-10,
-            m: 1.03,
-            threshold: None,
-            toughness: None,
-        });
+        case.paris = Some(ARTICLE_PARIS);
         case.stop.max_cycles = 400;
         case.stop.crack_length = Some(0.030);
         let result = simulate(&case);

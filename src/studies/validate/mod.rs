@@ -15,18 +15,15 @@ mod crack;
 pub mod report;
 mod uncracked;
 
-pub use crack::{centre_cracked_plate, crack_growth, fig18_stiffness, kcal, load_spread};
+pub use crack::{crack_growth, fig18_stiffness, kcal, load_spread};
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
-
-use std::sync::atomic::AtomicBool;
 
 use serde::Deserialize;
 
 use crate::case::Case;
 use crate::drive::run_loop::RunResult;
-use crate::runner::{run_case, RunOptions};
 
 /// Reference numbers and tolerances, `validation/references.toml`.
 #[derive(Debug, Clone, Deserialize)]
@@ -250,33 +247,13 @@ impl Check {
     }
 }
 
-/// The bundled uncracked plate under imposed strain.
-pub fn strain_plate() -> Case {
-    Case::from_toml(include_str!("../../../cases/uncracked_plate.toml"))
-        .expect("bundled case is valid")
-}
+pub use crate::studies::fixtures::{centre_cracked_plate, strain_plate, stress_plate};
 
-/// The bundled uncracked plate under imposed stress.
-pub fn stress_plate() -> Case {
-    Case::from_toml(include_str!("../../../cases/uncracked_plate_stress.toml"))
-        .expect("bundled case is valid")
-}
-
-/// Runs a case in memory.
+/// Runs a validation case in memory; a bundled case that fails to run is a
+/// defect of the suite, not a user's input.
 pub fn simulate(case: &Case) -> RunResult {
-    let stop = AtomicBool::new(false);
-    run_case(
-        case,
-        &RunOptions {
-            out: None,
-            progress: false,
-            interrupt: &stop,
-            resume: false,
-            threads: None,
-        },
-    )
-    .expect("validation case runs")
-    .1
+    crate::studies::fixtures::simulate(case)
+        .unwrap_or_else(|e| panic!("a validation case failed to run: {e}"))
 }
 
 fn life(result: &RunResult) -> f64 {

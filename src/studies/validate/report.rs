@@ -98,12 +98,7 @@ pub fn figures(dir: &Path) -> std::io::Result<Vec<(String, String)>> {
     }
     // Crack growth a0 = 10 mm.
     let mut case = centre_cracked_plate(0.010, 0.002);
-    case.paris = Some(crate::case::Paris {
-        c: 3e-10,
-        m: 1.03,
-        threshold: None,
-        toughness: None,
-    });
+    case.paris = Some(crate::studies::fixtures::ARTICLE_PARIS);
     case.stop.crack_length = Some(0.030);
     case.stop.stiffness_ratio = None;
     case.stop.max_cycles = 2000;
