@@ -80,7 +80,7 @@ fn runs(c: &mut Criterion) {
     g.bench_function("imposed strain to E/E0=0.5, jumps", |b| {
         b.iter(|| simulate(&strain))
     });
-    strain.solver.jump = false;
+    strain.solver.jump = None;
     g.bench_function("imposed strain to E/E0=0.5, cycle by cycle", |b| {
         b.iter(|| simulate(&strain))
     });
@@ -89,7 +89,7 @@ fn runs(c: &mut Criterion) {
     g.bench_function("imposed stress, 350 cycles, jumps", |b| {
         b.iter(|| simulate(&stress))
     });
-    stress.solver.jump = false;
+    stress.solver.jump = None;
     g.bench_function("imposed stress, 350 cycles, cycle by cycle", |b| {
         b.iter(|| simulate(&stress))
     });

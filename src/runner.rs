@@ -156,8 +156,7 @@ pub fn quasi_static_stepper(case: &Case, model: &Model) -> Result<QuasiStaticSte
         Factorisation::Reuse => solver.set_reuse(Some(Reuse::default())),
         Factorisation::Update => solver.set_reuse(Some(Reuse::updates())),
     }
-    let jump = case.solver.jump.then_some(case.solver.jump_params);
-    Ok(QuasiStaticStepper::new(solver, jump))
+    Ok(QuasiStaticStepper::new(solver, case.solver.jump))
 }
 
 /// The explicit stepper of a case.

@@ -119,7 +119,7 @@ fn cycle_by_cycle_follows_the_homogeneous_law_early() {
     let mut case = strain_plate();
     case.geometry.diameter = 0.004;
     case.geometry.thickness = 0.004;
-    case.solver.jump = false;
+    case.solver.jump = None;
     case.stop.max_cycles = 10;
     case.stop.stiffness_ratio = None;
     let result = simulate(&case);
@@ -550,7 +550,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
         let solver = || {
             let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
             s.set_reuse(Some(reuse));
-            QuasiStaticStepper::new(s, Some(case.solver.jump_params))
+            QuasiStaticStepper::new(s, case.solver.jump)
         };
         let stop = AtomicBool::new(false);
         let mut saved: Vec<Checkpoint<QuasiStaticSaved>> = Vec::new();

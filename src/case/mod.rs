@@ -71,10 +71,8 @@ pub struct Loading {
 pub struct Solver {
     /// Quasi-static or explicit dynamic.
     pub kind: SolverKind,
-    /// Jump in cycles (quasi-static only).
-    pub jump: bool,
-    /// Jump controller settings.
-    pub jump_params: JumpParams,
+    /// Quasi-static: the jump controller's settings (None: cycle by cycle).
+    pub jump: Option<JumpParams>,
     /// Explicit time step, s.
     pub time_step: Option<f64>,
     /// Explicit dashpot coefficient, N·s/m.
@@ -353,8 +351,7 @@ impl Case {
             },
             solver: Solver {
                 kind: s.kind,
-                jump,
-                jump_params,
+                jump: jump.then_some(jump_params),
                 time_step,
                 damping,
                 damage_interval: damage_interval as u64,

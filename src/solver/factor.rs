@@ -32,7 +32,7 @@ pub enum Split {
     /// One sparse Cholesky factor of the whole K.
     Whole,
     /// Two halves factorised in parallel and the separator's Schur
-    /// complement ([`Halves`]), when the lattice is large enough to cut.
+    /// complement (`Halves`), when the lattice is large enough to cut.
     Halves,
 }
 

@@ -251,11 +251,6 @@ impl Projection {
         self.data.nrows() * self.data.ncols()
     }
 
-    /// Whether nothing is stored.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// Moves the rows from `from` on out of the projection: returns them
     /// as a dense `(end - from) × columns` matrix (rows `from..end` of the
     /// space) and leaves zeros (the split factor's separator rows, which

@@ -8,8 +8,8 @@
 //! symbolic factorisation never change.
 //!
 //! With [`Reuse`] a solve may use an older factorisation instead: corrected
-//! exactly for the contacts that changed most ([`super::low_rank`]), and
-//! with conjugate gradients for the rest ([`super::pcg`]). The factorisation
+//! exactly for the contacts that changed most (`super::low_rank`), and
+//! with conjugate gradients for the rest (`super::pcg`). The factorisation
 //! updates ([`Reuse::updates`]) correct for every changed contact and
 //! refactorise when there are too many: the solve after a cycle's ruptures
 //! and resets is then an update.
@@ -149,7 +149,7 @@ impl QuasiStatic {
         }
     }
 
-    /// Whether the factorisation is split in two halves ([`Halves`]).
+    /// Whether the factorisation is split in two halves (`Halves`).
     pub fn is_split(&self) -> bool {
         matches!(self.factor, Factor::Halves(_))
     }

@@ -15,7 +15,7 @@ pub struct Reuse {
     pub max_iterations: usize,
     /// A contact whose stiffness factor moved from its value at the
     /// factorisation by more than this fraction of its present value enters
-    /// the exact low-rank correction of the factor ([`crate::solver::low_rank::LowRank`]); the
+    /// the exact low-rank correction of the factor (`crate::solver::low_rank::LowRank`); the
     /// smaller changes of the others are left to the iterations. Infinite:
     /// no correction.
     pub track: f64,

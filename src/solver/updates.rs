@@ -18,7 +18,7 @@ use crate::laws::contact::{ContactFrame, ContactLaw};
 impl QuasiStatic {
     /// Multiply-adds that the update of a solve may cost (half a
     /// factorisation's): the forward substitutions of the new columns
-    /// ([`super::projection`]), their products with the older ones, and the
+    /// (`super::projection`), their products with the older ones, and the
     /// LU of `I + C G`. A solve whose update would cost more refactorises.
     /// Deterministic (it depends on the factor's structure and on where
     /// the changed contacts are only), so the choice between an update and

@@ -170,9 +170,9 @@ pub fn jump_against_cycles(diameter: f64, stress: f64) -> Vec<Check> {
     case.geometry.diameter = diameter;
     case.geometry.thickness = diameter;
     case.loading.amplitude = stress;
-    case.solver.jump = true;
+    case.solver.jump = Some(case.solver.jump.unwrap_or_default());
     let jumped = simulate(&case);
-    case.solver.jump = false;
+    case.solver.jump = None;
     let cycles = simulate(&case);
     let label = format!(
         "jump vs cycle by cycle, {} MPa, d = {}",
