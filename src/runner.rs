@@ -156,7 +156,7 @@ pub fn quasi_static_stepper(case: &Case, model: &Model) -> Result<QuasiStaticSte
         Factorisation::Reuse => solver.set_reuse(Some(Reuse::default())),
         Factorisation::Update => solver.set_reuse(Some(Reuse::updates())),
     }
-    Ok(QuasiStaticStepper::new(solver, case.solver.jump))
+    Ok(QuasiStaticStepper::new(solver, case.solver.jump).with_substeps(case.solver.substeps))
 }
 
 /// The explicit stepper of a case.

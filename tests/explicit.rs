@@ -532,3 +532,40 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     assert_eq!(histories[0], histories[1]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn resolved_cycles_follow_the_explicit_damage() {
+    // SPEC §4a: the d = 4 mm plate (strain 2e-4, ν = 1/3) over 2 cycles.
+    // Held, the largest D lags the explicit one by ~10 %; resolved in load
+    // steps (default tolerance), within 1 % (measured -0.5 % and -0.7 %),
+    // and the stiffness within 0.2 %.
+    use demfat::case::WithinCycle;
+    let mut explicit = bundled("explicit_small_plate.toml");
+    explicit.stop.max_cycles = 2;
+    let ex = demfat::studies::validate::simulate(&explicit);
+    let mut held = explicit.clone();
+    held.solver.kind = demfat::case::SolverKind::Quasistatic;
+    let mut resolved = held.clone();
+    resolved.solver.substeps.mode = WithinCycle::Resolved;
+    let held = demfat::studies::validate::simulate(&held);
+    let resolved = demfat::studies::validate::simulate(&resolved);
+    for n in 1..=2 {
+        let (e, h, r) = (&ex.history[n], &held.history[n], &resolved.history[n]);
+        let gap = |q: &demfat::HistoryRow| q.damage_max / e.damage_max - 1.0;
+        assert!(
+            gap(h) < -0.05,
+            "cycle {n}: held {} against {}",
+            h.damage_max,
+            e.damage_max
+        );
+        assert!(
+            gap(r).abs() < 0.01,
+            "cycle {n}: resolved {} against {}",
+            r.damage_max,
+            e.damage_max
+        );
+        assert!((r.stiffness_ratio / e.stiffness_ratio - 1.0).abs() < 0.002);
+        assert!(r.substeps > h.substeps, "cycle {n}: no load steps");
+    }
+    assert_eq!(held.history[2].substeps, 0);
+}

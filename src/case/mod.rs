@@ -14,13 +14,14 @@ pub mod raw;
 use serde::Serialize;
 
 use crate::drive::jump::JumpParams;
+use crate::drive::within_cycle::Substeps;
 use crate::lattice::PlateSpec;
 use crate::laws::damage::{L2r, LoadRatio};
 use crate::laws::material::Elastic;
 use crate::model::boundary::Control;
 
 pub use crate::laws::paris::Paris;
-pub use raw::{Factorisation, SolverKind};
+pub use raw::{Factorisation, SolverKind, WithinCycle};
 
 /// A case-file error: one line naming the key and the rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -73,6 +74,8 @@ pub struct Solver {
     pub kind: SolverKind,
     /// Quasi-static: the jump controller's settings (None: cycle by cycle).
     pub jump: Option<JumpParams>,
+    /// Quasi-static: the sub-cycle resolution of the cycles not jumped.
+    pub substeps: Substeps,
     /// Explicit time step, s.
     pub time_step: Option<f64>,
     /// Explicit dashpot coefficient, N·s/m.
@@ -259,6 +262,16 @@ impl Case {
         if let Some(t) = s.rate_tolerance {
             jump_params.rate_tolerance = positive("solver.rate_tolerance", t)?;
         }
+        let mut substeps = Substeps {
+            tolerance: jump_params.damage_tolerance,
+            ..Substeps::default()
+        };
+        if let Some(mode) = s.within_cycle {
+            substeps.mode = mode;
+        }
+        if let Some(t) = s.substep_tolerance {
+            substeps.tolerance = in_open_unit("solver.substep_tolerance", t)?;
+        }
         let time_step = s
             .time_step
             .map(|v| positive("solver.time_step", v))
@@ -352,6 +365,7 @@ impl Case {
             solver: Solver {
                 kind: s.kind,
                 jump: jump.then_some(jump_params),
+                substeps,
                 time_step,
                 damping,
                 damage_interval: damage_interval as u64,
@@ -385,6 +399,8 @@ fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
                 ("damping", s.damping.is_some()),
                 ("damage_interval", s.damage_interval.is_some()),
                 ("", false),
+                ("", false),
+                ("", false),
             ],
         ),
         SolverKind::Explicit => (
@@ -394,6 +410,8 @@ fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
                 ("damage_tolerance", s.damage_tolerance.is_some()),
                 ("rate_tolerance", s.rate_tolerance.is_some()),
                 ("factorisation", s.factorisation.is_some()),
+                ("within_cycle", s.within_cycle.is_some()),
+                ("substep_tolerance", s.substep_tolerance.is_some()),
             ],
         ),
     };

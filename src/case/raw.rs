@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::drive::within_cycle::WithinCycle;
 use crate::model::boundary::Control;
 
 /// `[geometry]`.
@@ -90,6 +91,8 @@ pub struct Solver {
     pub damping: Option<f64>,
     pub damage_interval: Option<i64>,
     pub factorisation: Option<Factorisation>,
+    pub within_cycle: Option<WithinCycle>,
+    pub substep_tolerance: Option<f64>,
 }
 
 /// `[stop]`.

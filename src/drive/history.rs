@@ -79,6 +79,8 @@ pub struct HistoryRow {
     pub solves: u64,
     /// Cycles of the step that led here (0 for the reference).
     pub jump: u64,
+    /// Solves within cycles (load steps after a cycle's first) so far.
+    pub substeps: u64,
     /// Reaction force, N (imposed strain) or platen displacement, m (imposed stress).
     pub response: f64,
 }
@@ -94,6 +96,8 @@ pub struct RowCounters {
     pub solves: u64,
     /// Cycles of the step that led here.
     pub jump: u64,
+    /// Solves within cycles so far.
+    pub substeps: u64,
 }
 
 impl HistoryRow {
@@ -118,6 +122,7 @@ impl HistoryRow {
             resets: counters.resets,
             solves: counters.solves,
             jump: counters.jump,
+            substeps: counters.substeps,
             response: peak.response,
         }
     }

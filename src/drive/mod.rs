@@ -11,6 +11,7 @@ pub mod observer;
 pub mod quasi_static;
 pub mod run_loop;
 pub mod stepper;
+pub mod within_cycle;
 
 /// Runs `f` in a pool of `threads` worker threads (None: one per core), so
 /// that every parallel pass of a run starts from a worker. A run is

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
+use crate::drive::within_cycle::Substeps;
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::state::DamageState;
@@ -70,6 +71,9 @@ pub struct QuasiStaticSaved {
     /// With factorisation reuse: the factorisation before the current
     /// state's solve, so that the resumed run repeats that solve.
     pub preconditioner: Option<Preconditioner>,
+    /// Solves within cycles (load steps after the first) so far.
+    #[serde(default)]
+    pub substeps: u64,
 }
 
 /// Advances the lattice by solves at the load peaks.
@@ -78,6 +82,10 @@ pub struct QuasiStaticStepper {
     pub solver: QuasiStatic,
     /// Jump controller (None: cycle by cycle).
     jump: Option<JumpParams>,
+    /// Sub-cycle resolution of the cycles that are not jumped.
+    substeps: Substeps,
+    /// Solves within cycles so far.
+    substep_solves: u64,
     previous: Option<PreviousStep>,
     anchored: Option<Vec<bool>>,
 }
@@ -88,9 +96,126 @@ impl QuasiStaticStepper {
         Self {
             solver,
             jump,
+            substeps: Substeps::default(),
+            substep_solves: 0,
             previous: None,
             anchored: None,
         }
+    }
+
+    /// Resolves the cycles that are not jumped with `substeps`.
+    pub fn with_substeps(mut self, substeps: Substeps) -> Self {
+        self.substeps = substeps;
+        self
+    }
+
+    /// One cycle from `state` (solved at `peak`): held, or in load steps
+    /// when its predicted ΔD exceeds the tolerance
+    /// ([`crate::drive::within_cycle`]). Returns the new state and its peak.
+    fn one_cycle(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        peak: &Peak,
+    ) -> Result<(DamageState, Peak), SolveError> {
+        let l2r = &model.l2r;
+        let intact = |c: usize| !state.broken[c] && state.damage[c] < 1.0;
+        let predicted = (0..state.y.len())
+            .filter(|&c| intact(c))
+            .map(|c| l2r.damage(state.y[c] + peak.rates[c]) - state.damage[c])
+            .fold(0.0, f64::max);
+        let steps = self.substeps.count(predicted);
+        let mut next = state.clone();
+        if steps == 1 {
+            // The damage held at its start-of-cycle value.
+            for c in 0..next.y.len() {
+                next.set_y(l2r, c, state.y[c] + peak.rates[c]);
+            }
+            let end = self.evaluate(model, &next)?;
+            return Ok((next, end));
+        }
+        let r = model.ratio.value();
+        // The compressive half (R < 0) at the start-of-cycle damage.
+        if r < 0.0 {
+            for c in (0..next.y.len()).filter(|&c| intact(c)) {
+                let y = next.y[c] + l2r.rise(0.0, -r * peak.strains.minus[c]);
+                next.set_y(l2r, c, y);
+            }
+        }
+        // The rise from λ = max(R, 0) to 1 in load steps of `x = λ^(β+1)`:
+        // the first `1/steps` of the rise, then each step scaled by the
+        // tolerance over the largest ΔD the last one gave.
+        let p = l2r.beta + 1.0;
+        let lo = r.max(0.0);
+        let mut previous: Vec<f64> = peak
+            .strains
+            .plus
+            .iter()
+            .map(|e| l2r.strain_power(lo * e))
+            .collect();
+        let (mut x, mut h) = (lo.powf(p), (1.0 - lo.powf(p)) / steps as f64);
+        let mut solved: Option<Peak> = None;
+        let mut taken = 0u64;
+        while x < 1.0 {
+            let last = taken + 1 >= self.substeps.max_steps || x + h >= 1.0 - 1e-12;
+            x = if last { 1.0 } else { x + h };
+            let lambda = if last { 1.0 } else { x.powf(1.0 / p) };
+            // Each step's strains at the damage reached so far (the first
+            // step's are the cycle's start unless the compressive half
+            // moved it).
+            if taken > 0 || r < 0.0 {
+                solved = Some(self.evaluate(model, &next)?);
+                self.substep_solves += 1;
+            }
+            taken += 1;
+            let plus = &solved.as_ref().unwrap_or(peak).strains.plus;
+            let mut largest = 0.0f64;
+            for c in 0..next.y.len() {
+                if next.broken[c] || next.damage[c] >= 1.0 {
+                    continue;
+                }
+                let e = l2r.strain_power(lambda * plus[c]);
+                if e > previous[c] {
+                    let before = next.damage[c];
+                    let y = next.y[c] + l2r.rise_of_powers(previous[c], e);
+                    next.set_y(l2r, c, y);
+                    largest = largest.max(next.damage[c] - before);
+                }
+                previous[c] = e;
+            }
+            h = self.substeps.next_step(h, largest);
+        }
+        // At the peak the damage of the last step raises the strains again:
+        // solve and add that rise until it adds less than a twentieth of
+        // the tolerance (then the state is the one solved).
+        for pass in 0..self.substeps.max_steps {
+            let end = self.evaluate(model, &next)?;
+            if pass > 0 {
+                self.substep_solves += 1;
+            }
+            let mut raised = next.clone();
+            let mut largest = 0.0f64;
+            for c in 0..raised.y.len() {
+                if raised.broken[c] || raised.damage[c] >= 1.0 {
+                    continue;
+                }
+                let e = l2r.strain_power(end.strains.plus[c]);
+                if e > previous[c] {
+                    let before = raised.damage[c];
+                    let y = raised.y[c] + l2r.rise_of_powers(previous[c], e);
+                    raised.set_y(l2r, c, y);
+                    largest = largest.max(raised.damage[c] - before);
+                    previous[c] = e;
+                }
+            }
+            if largest.is_nan() || largest <= 0.05 * self.substeps.tolerance {
+                return Ok((next, end));
+            }
+            next = raised;
+        }
+        let end = self.evaluate(model, &next)?;
+        self.substep_solves += 1;
+        Ok((next, end))
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is
@@ -165,6 +290,10 @@ impl Stepper for QuasiStaticStepper {
         self.solver.solves
     }
 
+    fn substeps(&self) -> u64 {
+        self.substep_solves
+    }
+
     fn grounded(&self) -> bool {
         self.solver.ground_stiffness() > 0.0
     }
@@ -196,6 +325,7 @@ impl Stepper for QuasiStaticStepper {
         self.solver.solves = saved.solves;
         self.solver.factorisations = saved.factorisations;
         self.solver.iterations = saved.iterations;
+        self.substep_solves = saved.substeps;
         self.previous = saved.previous;
         self.anchored = saved.anchored;
         Ok(peak)
@@ -220,14 +350,9 @@ impl Stepper for QuasiStaticStepper {
             .filter(|(j, _)| j.cycles > 1);
         let stepped = match choice {
             Some((choice, params)) => self.two_step(model, state, peak, choice, &params),
-            None => {
-                // One cycle with the damage held at its start-of-cycle value.
-                let mut next = state.clone();
-                for c in 0..next.y.len() {
-                    next.set_y(l2r, c, state.y[c] + peak.rates[c]);
-                }
-                self.evaluate(model, &next).map(|p| (next, p, 1))
-            }
+            None => self
+                .one_cycle(model, state, peak)
+                .map(|(next, end)| (next, end, 1)),
         };
         let (next, next_peak, cycles) = match stepped {
             Ok(s) => s,
@@ -272,6 +397,7 @@ impl Stepper for QuasiStaticStepper {
             factorisations: self.solver.factorisations,
             iterations: self.solver.iterations,
             preconditioner: self.solver.preconditioner_before_last_solve().cloned(),
+            substeps: self.substep_solves,
         }
     }
 }

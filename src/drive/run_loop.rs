@@ -195,6 +195,7 @@ pub fn run<S: Stepper>(
             resets,
             solves: stepper.solves(),
             jump: step,
+            substeps: stepper.substeps(),
         };
         let row = HistoryRow::of(model, &state, &peak, stepper.dofs(), undamaged, counters);
         for o in observers.iter_mut() {

@@ -84,6 +84,11 @@ pub trait Stepper {
     /// Solves so far, the undamaged reference included.
     fn solves(&self) -> u64;
 
+    /// Solves within cycles (load steps after a cycle's first) so far.
+    fn substeps(&self) -> u64 {
+        0
+    }
+
     /// Whether ground springs hold a mechanism now.
     fn grounded(&self) -> bool {
         false

@@ -3,7 +3,8 @@
 //!
 //! `history.csv` columns and units: `cycle` (cycles), `stiffness_ratio` (-),
 //! `damage_mean` (-), `damage_max` (-), `crack_length` (m), `broken` (contacts), `failed` (intact contacts at D = 1), `resets` (contacts reset from D = 1 to 0 so far),
-//! `solves` (count), `jump` (cycles of the step that led to the row), then
+//! `solves` (count), `jump` (cycles of the step that led to the row),
+//! `substeps` (count: solves within cycles so far), then
 //! `reaction_n` (N, imposed strain) or `platen_displacement_m` (m, imposed stress).
 //! Each row is flushed as it is written, so an interrupted run loses nothing.
 
@@ -30,6 +31,7 @@ pub fn history_columns(control: Control) -> Vec<(&'static str, &'static str)> {
         ("resets", "contacts"),
         ("solves", "count"),
         ("jump", "cycles"),
+        ("substeps", "count"),
     ];
     cols.push(match control {
         Control::Strain => ("reaction_n", "N"),
@@ -147,6 +149,7 @@ impl HistoryCsv {
             r.resets.to_string(),
             r.solves.to_string(),
             r.jump.to_string(),
+            r.substeps.to_string(),
             r.response.to_string(),
         ])?;
         self.writer.flush()?;
