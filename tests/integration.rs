@@ -645,3 +645,41 @@ fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
         std::fs::read_to_string(full.join("events.csv")).unwrap()
     );
 }
+
+#[test]
+fn resolved_cycles_resolve_crack_events_at_their_load_step() {
+    // The centre-cracked plate at d = 4 mm, a0 = 10 mm to a = 18 mm, with
+    // the damage resolved within cycles. A contact at D = 1 is reset or
+    // breaks at the load step it got there: 23 resets for the ruptures
+    // (measured). Left at D = 1 until the cycle's end, it sheds its load to
+    // its neighbours for the rest of the rise and they fail with it: 11 581
+    // resets and 145 cycles instead of 82.
+    use demfat::case::WithinCycle;
+    use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
+    let mut case = centre_cracked_plate(0.010, 0.004);
+    case.paris = Some(ARTICLE_PARIS);
+    case.stop.crack_length = Some(0.018);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 400;
+    case.solver.substeps.mode = WithinCycle::Resolved;
+    let resolved = simulate(&case).unwrap();
+    assert_eq!(resolved.stop, demfat::StopReason::CrackLength);
+    let last = resolved.history.last().unwrap();
+    let ruptures = resolved.ruptures.len() as u64;
+    assert!(ruptures >= 4, "{ruptures} ruptures");
+    assert!(
+        last.resets <= 5 * ruptures,
+        "{} resets for {ruptures} ruptures",
+        last.resets
+    );
+    assert!(last.substeps > 0);
+    case.solver.substeps.mode = WithinCycle::Held;
+    let held = simulate(&case).unwrap();
+    let ratio = resolved.cycles() as f64 / held.cycles() as f64;
+    assert!(
+        (0.8..1.2).contains(&ratio),
+        "{} against {} cycles held",
+        resolved.cycles(),
+        held.cycles()
+    );
+}

@@ -117,7 +117,8 @@ impl QuasiStaticStepper {
         model: &Model,
         state: &DamageState,
         peak: &Peak,
-    ) -> Result<(DamageState, Peak), SolveError> {
+        request: &mut StepRequest,
+    ) -> Result<Option<(DamageState, Peak)>, RunError> {
         let l2r = &model.l2r;
         let intact = |c: usize| !state.broken[c] && state.damage[c] < 1.0;
         let predicted = (0..state.y.len())
@@ -132,7 +133,7 @@ impl QuasiStaticStepper {
                 next.set_y(l2r, c, state.y[c] + peak.rates[c]);
             }
             let end = self.evaluate(model, &next)?;
-            return Ok((next, end));
+            return Ok(Some((next, end)));
         }
         let r = model.ratio.value();
         // The compressive half (R < 0) at the start-of-cycle damage.
@@ -164,7 +165,9 @@ impl QuasiStaticStepper {
             // step's are the cycle's start unless the compressive half
             // moved it).
             if taken > 0 || r < 0.0 {
-                solved = Some(self.evaluate(model, &next)?);
+                let p = self.evaluate(model, &next)?;
+                request.events.solved(&next, &p);
+                solved = Some(p);
                 self.substep_solves += 1;
             }
             taken += 1;
@@ -184,6 +187,12 @@ impl QuasiStaticStepper {
                 previous[c] = e;
             }
             h = self.substeps.next_step(h, largest);
+            // A contact that reached D = 1 is reset or breaks here; the rest
+            // of the rise goes on on the changed lattice.
+            let at = request.cycle as f64 + (x - lo.powf(p)) / (1.0 - lo.powf(p));
+            if !self.inside_events(model, &mut next, at, request)? {
+                return Ok(None);
+            }
         }
         // At the peak the damage of the last step raises the strains again:
         // solve and add that rise until it adds less than a twentieth of
@@ -209,13 +218,43 @@ impl QuasiStaticStepper {
                 }
             }
             if largest.is_nan() || largest <= 0.05 * self.substeps.tolerance {
-                return Ok((next, end));
+                return Ok(Some((next, end)));
             }
+            request.events.solved(&next, &end);
             next = raised;
+            if !self.inside_events(model, &mut next, request.cycle as f64 + 1.0, request)? {
+                return Ok(None);
+            }
         }
         let end = self.evaluate(model, &next)?;
         self.substep_solves += 1;
-        Ok((next, end))
+        Ok(Some((next, end)))
+    }
+
+    /// The crack rules inside a resolved cycle at time `at` (cycles), when
+    /// a contact of `state` reached D = 1: fragments are anchored; false
+    /// when the ruptures cut the section.
+    fn inside_events(
+        &mut self,
+        model: &Model,
+        state: &mut DamageState,
+        at: f64,
+        request: &mut StepRequest,
+    ) -> Result<bool, RunError> {
+        let Some(events) = request.events.resolve(state, at)? else {
+            return Ok(true);
+        };
+        if events.separated {
+            return Ok(false);
+        }
+        if let Some(fragment) = &events.fragment {
+            self.solver.anchor(fragment, model.law.springs.kn);
+            self.anchored = Some(fragment.clone());
+        }
+        if events.changed {
+            self.previous = None;
+        }
+        Ok(true)
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is
@@ -349,15 +388,19 @@ impl Stepper for QuasiStaticStepper {
             })
             .filter(|(j, _)| j.cycles > 1);
         let stepped = match choice {
-            Some((choice, params)) => self.two_step(model, state, peak, choice, &params),
+            Some((choice, params)) => self
+                .two_step(model, state, peak, choice, &params)
+                .map(Some)
+                .map_err(RunError::from),
             None => self
-                .one_cycle(model, state, peak)
-                .map(|(next, end)| (next, end, 1)),
+                .one_cycle(model, state, peak, request)
+                .map(|c| c.map(|(next, end)| (next, end, 1))),
         };
         let (next, next_peak, cycles) = match stepped {
-            Ok(s) => s,
-            Err(SolveError::Singular { .. }) => return Ok(Advance::Mechanism),
-            Err(e) => return Err(e.into()),
+            Ok(Some(s)) => s,
+            Ok(None) => return Ok(Advance::Separated),
+            Err(RunError::Solve(SolveError::Singular { .. })) => return Ok(Advance::Mechanism),
+            Err(e) => return Err(e),
         };
         self.previous = Some(PreviousStep {
             rates: std::mem::take(&mut peak.rates),

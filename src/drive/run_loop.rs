@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::drive::error::RunError;
 use crate::drive::history::{HistoryRow, Limits, RowCounters, StopReason};
 use crate::drive::observer::{save_all, Observer, ObserverState};
-use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
+use crate::drive::stepper::{Advance, CycleEvents, Events, Resolved, StepRequest, Stepper};
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::lattice::ids::ParticleId;
@@ -224,23 +224,38 @@ pub fn run<S: Stepper>(
             .unwrap_or(u64::MAX);
         let remaining = settings.limits.max_cycles.min(next_landmark) - cycle;
         let before = state.damage.clone();
-        let advance = {
-            let mut progress = |fraction: f64| {
-                for o in observers.iter_mut() {
-                    o.within_cycle(cycle + 1, fraction);
-                }
+        let control = stepper.dofs().control;
+        let (advance, inside) = {
+            let mut within = Within {
+                model,
+                growth: growth.as_mut(),
+                observers: &mut *observers,
+                before: &before,
+                cycle: cycle + 1,
+                control,
+                collected: Vec::new(),
             };
             let mut request = StepRequest {
                 cycle,
                 remaining,
                 interrupt,
-                progress: &mut progress,
+                events: &mut within,
             };
-            stepper.advance(model, &mut state, &mut peak, &mut request)?
+            let advance = stepper.advance(model, &mut state, &mut peak, &mut request)?;
+            (advance, within.collected)
         };
+        for events in inside {
+            unstable |= events.unstable;
+            resets += events.resets;
+            ruptures.extend(events.ruptures.iter().cloned());
+            if let Some(fragment) = &events.fragment {
+                fragment_particles = fragment.iter().filter(|f| **f).count();
+            }
+        }
         let cycles = match advance {
             Advance::Cycles(n) => n,
             Advance::Mechanism => break StopReason::Mechanism,
+            Advance::Separated => break StopReason::Separated,
             Advance::Interrupted => {
                 if let (Some(cp), Some(c)) = (checkpoints.as_mut(), at_row.as_ref()) {
                     (cp.sink)(c)?;
@@ -260,9 +275,16 @@ pub fn run<S: Stepper>(
         if !state.has_failed_intact() {
             continue;
         }
-        let control = stepper.dofs().control;
-        let events = resolve_events(model, g, &mut state, cycle, &rate_d, control, observers)?;
-        unstable = events.unstable;
+        let events = resolve_events(
+            model,
+            g,
+            &mut state,
+            (cycle, cycle as f64),
+            &rate_d,
+            control,
+            observers,
+        )?;
+        unstable |= events.unstable;
         resets += events.resets;
         ruptures.extend(events.ruptures.iter().cloned());
         if events.separated {
@@ -301,19 +323,68 @@ pub fn run<S: Stepper>(
     })
 }
 
-/// Resolves the contacts at D = 1 of `state` at `cycle` with the crack rules
-/// (SPEC §5), reports the ruptures to the observers and, after ruptures,
-/// removes the fragments.
+/// The crack rules inside a step: the loop's crack growth and observers.
+struct Within<'a, 'o> {
+    model: &'a Model,
+    growth: Option<&'a mut Growth>,
+    observers: &'a mut [&'o mut dyn Observer],
+    /// D of every contact at the start of the step (for the tips' rates).
+    before: &'a [f64],
+    /// The cycle the step ends (labels its ruptures).
+    cycle: u64,
+    control: Control,
+    /// The events resolved, for the loop's counters.
+    collected: Vec<Events>,
+}
+
+impl CycleEvents for Within<'_, '_> {
+    fn solved(&mut self, state: &DamageState, peak: &crate::model::Peak) {
+        if let Some(g) = self.growth.as_mut() {
+            g.accumulate(state, &peak.field, &peak.pairs);
+        }
+    }
+
+    fn resolve(&mut self, state: &mut DamageState, at: f64) -> Result<Option<Events>, RunError> {
+        let Some(g) = self.growth.as_mut() else {
+            return Ok(None);
+        };
+        if !state.has_failed_intact() {
+            return Ok(None);
+        }
+        let rate_d = Growth::damage_rates(&self.model.l2r, self.before, &state.y, 1);
+        let events = resolve_events(
+            self.model,
+            g,
+            state,
+            (self.cycle, at),
+            &rate_d,
+            self.control,
+            self.observers,
+        )?;
+        self.collected.push(events.clone());
+        Ok(Some(events))
+    }
+
+    fn progress(&mut self, fraction: f64) {
+        for o in self.observers.iter_mut() {
+            o.within_cycle(self.cycle, fraction);
+        }
+    }
+}
+
+/// Resolves the contacts at D = 1 of `state` with the crack rules (SPEC §5)
+/// at `(cycle, at)` (the ruptures' cycle, the time for N_c), reports the
+/// ruptures to the observers and, after ruptures, removes the fragments.
 fn resolve_events(
     model: &Model,
     growth: &mut Growth,
     state: &mut DamageState,
-    cycle: u64,
+    (cycle, at): (u64, f64),
     rate_d: &[f64],
     control: Control,
     observers: &mut [&mut dyn Observer],
 ) -> std::io::Result<Events> {
-    let resolution = growth.resolve(model, state, cycle, rate_d);
+    let resolution = growth.resolve(model, state, cycle, at, rate_d);
     for r in &resolution.ruptures {
         for o in observers.iter_mut() {
             o.rupture(r)?;

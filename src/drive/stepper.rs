@@ -31,6 +31,21 @@ pub struct Events {
     pub fragment: Option<Vec<bool>>,
 }
 
+/// The crack rules, for a stepper that resolves events inside a cycle: the
+/// run loop implements it over its crack growth and observers.
+pub trait CycleEvents {
+    /// A solve inside the step (its peak field at the damage reached):
+    /// added to the energy paths.
+    fn solved(&mut self, state: &DamageState, peak: &Peak);
+
+    /// Resolves the contacts of `state` at D = 1 at time `at` (fractional
+    /// cycles); None when there is none or no crack law.
+    fn resolve(&mut self, state: &mut DamageState, at: f64) -> Result<Option<Events>, RunError>;
+
+    /// Reports the fraction of a long step that is done.
+    fn progress(&mut self, fraction: f64);
+}
+
 /// What the loop asks of one [`Stepper::advance`].
 pub struct StepRequest<'a> {
     /// Completed cycles at the start of the step.
@@ -39,8 +54,8 @@ pub struct StepRequest<'a> {
     pub remaining: u64,
     /// Set when the user interrupts the run.
     pub interrupt: &'a AtomicBool,
-    /// Reports the fraction of a long step that is done.
-    pub progress: &'a mut dyn FnMut(f64),
+    /// The crack rules and the progress reports inside the step.
+    pub events: &'a mut dyn CycleEvents,
 }
 
 /// How a step ended.
@@ -53,6 +68,8 @@ pub enum Advance {
     /// The user interrupted the step before its end (the state is partly
     /// advanced and is not recorded).
     Interrupted,
+    /// Ruptures inside the step cut the section.
+    Separated,
 }
 
 /// What a stepper did after the crack rules changed the state.

@@ -16,6 +16,10 @@
 //! accelerates. A cycle whose predicted ΔD is within the tolerance stays
 //! one solve and gives the held result bit for bit. The compressive half
 //! of a cycle with R < 0 is added first, at the start-of-cycle damage.
+//! With a crack law, the contacts that reach D = 1 at a step are reset or
+//! break there (the run loop's crack rules, through
+//! [`crate::drive::stepper::CycleEvents`]), N_c counted in fractional
+//! cycles, and the rest of the rise goes on on the changed lattice.
 
 use serde::{Deserialize, Serialize};
 

@@ -72,7 +72,7 @@ pub struct Growth {
     /// Σ g of each contact since its last reset, J.
     pub energy: Vec<f64>,
     /// Cycle of the last rupture of a contact sharing a particle with each.
-    pub since: Vec<u64>,
+    pub since: Vec<f64>,
     /// The previous solved peak's contact field.
     previous: Option<ContactField>,
     /// Contacts reset since the previous peak: their path restarts.
@@ -89,7 +89,7 @@ pub struct Growth {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct GrowthCheckpoint {
     energy: Vec<f64>,
-    since: Vec<u64>,
+    since: Vec<f64>,
     restart: Vec<bool>,
     earlier_pairs: Option<PairField>,
 }
@@ -130,7 +130,7 @@ impl Growth {
         Self {
             paris,
             energy: vec![0.0; contacts],
-            since: vec![0; contacts],
+            since: vec![0.0; contacts],
             previous: None,
             restart: vec![false; contacts],
             latest_pairs: None,
@@ -183,12 +183,15 @@ impl Growth {
     }
 
     /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
-    /// Paris criterion break, all others are reset.
+    /// Paris criterion break, all others are reset. `cycle` labels the
+    /// ruptures; `at` is the time in (fractional) cycles from which N_c is
+    /// counted (`cycle` at the end of a cycle, less inside it).
     pub fn resolve(
         &mut self,
         model: &Model,
         state: &mut DamageState,
         cycle: u64,
+        at: f64,
         rate_d: &[f64],
     ) -> Resolution {
         let l = &model.lattice;
@@ -216,7 +219,7 @@ impl Growth {
                 let delta_g = self.energy[k] / (model.thickness * da);
                 let delta_k = (model.elastic.young * delta_g).sqrt();
                 let dadn = self.paris.c * delta_k.powf(self.paris.m);
-                let n_c = cycle.saturating_sub(self.since[k]) as f64;
+                let n_c = (at - self.since[k]).max(0.0);
                 let k_max = match model.ratio.value() {
                     r if r > 0.0 => delta_k / (1.0 - r),
                     _ => delta_k,
@@ -242,7 +245,7 @@ impl Growth {
         }
         for (c, _, _, _, _) in &broke {
             for n in l.neighbours(*c) {
-                self.since[n.idx()] = cycle;
+                self.since[n.idx()] = at;
             }
         }
         let crack_length = model.crack_length(state);
@@ -358,7 +361,7 @@ mod tests {
             g.energy[tip.idx()] = energy;
             let mut s = state.clone();
             s.set_y(&model.l2r, tip.idx(), model.l2r.y_at_failure());
-            let res = g.resolve(&model, &mut s, cycle, &rate);
+            let res = g.resolve(&model, &mut s, cycle, cycle as f64, &rate);
             assert_eq!(s.broken[tip.idx()], breaks, "cycle {cycle}");
             if breaks {
                 assert_eq!(res.ruptures.len(), 1);
@@ -368,7 +371,7 @@ mod tests {
                 // The crack grew by one contact: a0 + d/2.
                 assert_relative_eq!(res.ruptures[0].crack_length, 0.012, max_relative = 1e-9);
                 // N_c restarts for the contacts around it.
-                assert!(l.neighbours(tip).all(|n| g.since[n.idx()] == cycle));
+                assert!(l.neighbours(tip).all(|n| g.since[n.idx()] == cycle as f64));
             } else {
                 assert_eq!(res.resets, 1);
                 assert_eq!(s.damage[tip.idx()], 0.0);

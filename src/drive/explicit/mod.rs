@@ -330,7 +330,7 @@ impl Stepper for ExplicitStepper {
         while dynamics.steps < peak_step {
             if dynamics.steps.is_multiple_of(PROGRESS_STEPS) {
                 let done = (dynamics.steps - first_step) as f64 / (peak_step - first_step) as f64;
-                (request.progress)(done);
+                request.events.progress(done);
             }
             // A cycle is ~1e5 steps: answer Ctrl-C within the cycle.
             if dynamics.steps.is_multiple_of(INTERRUPT_CHECK_STEPS)
