@@ -157,6 +157,9 @@ impl QuasiStaticStepper {
         let (mut x, mut h) = (lo.powf(p), (1.0 - lo.powf(p)) / steps as f64);
         let mut solved: Option<Peak> = None;
         let mut taken = 0u64;
+        // Contacts reset inside this cycle: their damage restarts at D = 0,
+        // where dD/dY = D^α is unbounded, so they do not set the steps.
+        let mut reset = vec![false; next.y.len()];
         while x < 1.0 {
             let last = taken + 1 >= self.substeps.max_steps || x + h >= 1.0 - 1e-12;
             x = if last { 1.0 } else { x + h };
@@ -182,7 +185,9 @@ impl QuasiStaticStepper {
                     let before = next.damage[c];
                     let y = next.y[c] + l2r.rise_of_powers(previous[c], e);
                     next.set_y(l2r, c, y);
-                    largest = largest.max(next.damage[c] - before);
+                    if !reset[c] {
+                        largest = largest.max(next.damage[c] - before);
+                    }
                 }
                 previous[c] = e;
             }
@@ -190,7 +195,7 @@ impl QuasiStaticStepper {
             // A contact that reached D = 1 is reset or breaks here; the rest
             // of the rise goes on on the changed lattice.
             let at = request.cycle as f64 + (x - lo.powf(p)) / (1.0 - lo.powf(p));
-            if !self.inside_events(model, &mut next, at, request)? {
+            if !self.inside_events(model, &mut next, at, request, &mut reset)? {
                 return Ok(None);
             }
         }
@@ -213,7 +218,9 @@ impl QuasiStaticStepper {
                     let before = raised.damage[c];
                     let y = raised.y[c] + l2r.rise_of_powers(previous[c], e);
                     raised.set_y(l2r, c, y);
-                    largest = largest.max(raised.damage[c] - before);
+                    if !reset[c] {
+                        largest = largest.max(raised.damage[c] - before);
+                    }
                     previous[c] = e;
                 }
             }
@@ -222,7 +229,13 @@ impl QuasiStaticStepper {
             }
             request.events.solved(&next, &end);
             next = raised;
-            if !self.inside_events(model, &mut next, request.cycle as f64 + 1.0, request)? {
+            if !self.inside_events(
+                model,
+                &mut next,
+                request.cycle as f64 + 1.0,
+                request,
+                &mut reset,
+            )? {
                 return Ok(None);
             }
         }
@@ -232,18 +245,28 @@ impl QuasiStaticStepper {
     }
 
     /// The crack rules inside a resolved cycle at time `at` (cycles), when
-    /// a contact of `state` reached D = 1: fragments are anchored; false
-    /// when the ruptures cut the section.
+    /// a contact of `state` reached D = 1: fragments are anchored, the
+    /// contacts reset are marked in `reset`; false when the ruptures cut
+    /// the section.
     fn inside_events(
         &mut self,
         model: &Model,
         state: &mut DamageState,
         at: f64,
         request: &mut StepRequest,
+        reset: &mut [bool],
     ) -> Result<bool, RunError> {
+        let failed: Vec<usize> = (0..state.y.len())
+            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+            .collect();
         let Some(events) = request.events.resolve(state, at)? else {
             return Ok(true);
         };
+        for c in failed {
+            if !state.broken[c] {
+                reset[c] = true;
+            }
+        }
         if events.separated {
             return Ok(false);
         }
