@@ -222,17 +222,13 @@ pub fn map_cycles(case: &Case) -> Vec<u64> {
 
 /// Runs `case`.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
-    let threads = match (opts.threads, case.solver.kind) {
-        (Some(n), _) => Some(Some(n)),
-        // The explicit steps start their parallel passes from a worker of
-        // the run's own pool (no hand-over at each of ~1e5 steps a cycle).
-        (None, SolverKind::Explicit) => Some(None),
-        (None, SolverKind::Quasistatic) => None,
-    };
-    match threads {
-        Some(n) => crate::drive::in_pool(n, || run_in_pool(case, opts))?,
-        None => run_in_pool(case, opts),
+    // A quasi-static run without a thread count uses the caller's pool; an
+    // explicit one gets its own, so that its steps start their parallel
+    // passes from a worker (no hand-over at each of ~1e5 steps a cycle).
+    if opts.threads.is_none() && case.solver.kind == SolverKind::Quasistatic {
+        return run_in_pool(case, opts);
     }
+    crate::drive::in_pool(opts.threads, || run_in_pool(case, opts))?
 }
 
 fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {

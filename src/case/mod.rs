@@ -391,21 +391,18 @@ impl Case {
 /// `solver.jump` (required for the quasi-static kind, false for the
 /// explicit one).
 fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
-    let (kind, foreign) = match s.kind {
+    let (kind, foreign): (&str, &[(&str, bool)]) = match s.kind {
         SolverKind::Quasistatic => (
             "quasistatic",
-            [
+            &[
                 ("time_step", s.time_step.is_some()),
                 ("damping", s.damping.is_some()),
                 ("damage_interval", s.damage_interval.is_some()),
-                ("", false),
-                ("", false),
-                ("", false),
             ],
         ),
         SolverKind::Explicit => (
             "explicit",
-            [
+            &[
                 ("jump", s.jump.is_some()),
                 ("damage_tolerance", s.damage_tolerance.is_some()),
                 ("rate_tolerance", s.rate_tolerance.is_some()),

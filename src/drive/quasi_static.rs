@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
-use crate::drive::within_cycle::Substeps;
+use crate::drive::within_cycle::{load_factor, Substeps, WithinCycle};
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::state::DamageState;
@@ -121,11 +121,17 @@ impl QuasiStaticStepper {
     ) -> Result<Option<(DamageState, Peak)>, RunError> {
         let l2r = &model.l2r;
         let intact = |c: usize| !state.broken[c] && state.damage[c] < 1.0;
-        let predicted = (0..state.y.len())
-            .filter(|&c| intact(c))
-            .map(|c| l2r.damage(state.y[c] + peak.rates[c]) - state.damage[c])
-            .fold(0.0, f64::max);
-        let steps = self.substeps.count(predicted);
+        // The largest ΔD of the held cycle, which sets the load steps (not
+        // computed when held: one solve whatever it is).
+        let steps = match self.substeps.mode {
+            WithinCycle::Held => 1,
+            WithinCycle::Resolved => self.substeps.count(
+                (0..state.y.len())
+                    .filter(|&c| intact(c))
+                    .map(|c| l2r.damage(state.y[c] + peak.rates[c]) - state.damage[c])
+                    .fold(0.0, f64::max),
+            ),
+        };
         let mut next = state.clone();
         if steps == 1 {
             // The damage held at its start-of-cycle value.
@@ -163,7 +169,7 @@ impl QuasiStaticStepper {
         while x < 1.0 {
             let last = taken + 1 >= self.substeps.max_steps || x + h >= 1.0 - 1e-12;
             x = if last { 1.0 } else { x + h };
-            let lambda = if last { 1.0 } else { x.powf(1.0 / p) };
+            let lambda = load_factor(x, p);
             // Each step's strains at the damage reached so far (the first
             // step's are the cycle's start unless the compressive half
             // moved it).
@@ -259,6 +265,9 @@ impl QuasiStaticStepper {
         let failed: Vec<usize> = (0..state.y.len())
             .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
             .collect();
+        if failed.is_empty() {
+            return Ok(true);
+        }
         let Some(events) = request.events.resolve(state, at)? else {
             return Ok(true);
         };

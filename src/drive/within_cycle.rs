@@ -88,20 +88,14 @@ impl Substeps {
     }
 }
 
-/// The load factors `λ_1 < … < λ_K = 1` of a rise from `lo` (0 ≤ lo < 1)
-/// to 1 in `steps` steps of equal increments of `λ^p` (`p = β + 1`):
-/// `λ_k = (lo^p + (k/K) (1 - lo^p))^(1/p)`.
-pub fn load_steps(lo: f64, p: f64, steps: u64) -> Vec<f64> {
-    let lo_p = lo.powf(p);
-    (1..=steps)
-        .map(|k| {
-            if k == steps {
-                1.0
-            } else {
-                (lo_p + (1.0 - lo_p) * k as f64 / steps as f64).powf(1.0 / p)
-            }
-        })
-        .collect()
+/// The load factor `λ = x^(1/p)` at `x = λ^p` (`p = β + 1`) of a rise, 1
+/// from `x = 1` on.
+pub fn load_factor(x: f64, p: f64) -> f64 {
+    if x >= 1.0 {
+        1.0
+    } else {
+        x.powf(1.0 / p)
+    }
 }
 
 #[cfg(test)]
@@ -113,11 +107,11 @@ mod tests {
     #[test]
     fn steps_are_equal_increments_of_the_strain_power() {
         // p = 5, from 0 in 2 steps: λ_1 = 0.5^(1/5) = 0.870550563296124.
-        let l = load_steps(0.0, 5.0, 2);
+        let l = [load_factor(0.5, 5.0), load_factor(1.0, 5.0)];
         assert_relative_eq!(l[0], 0.870_550_563_296_124, max_relative = 1e-14);
         assert_eq!(l[1], 1.0);
         // From R = 0.5: λ_1^5 = (0.5^5 + 1)/2 = 0.515625.
-        let l = load_steps(0.5, 5.0, 2);
+        let l = [load_factor((0.5f64.powi(5) + 1.0) / 2.0, 5.0)];
         assert_relative_eq!(l[0].powi(5), 0.515625, max_relative = 1e-14);
     }
 
@@ -130,10 +124,12 @@ mod tests {
             beta: 4.0,
             c: 5e16,
         };
-        let (e, lo) = (2e-4, 0.25);
+        let (e, lo) = (2e-4, 0.25f64);
         let mut prev = lo;
         let mut sum = 0.0;
-        for lam in load_steps(lo, law.beta + 1.0, 7) {
+        let (p, steps) = (law.beta + 1.0, 7);
+        for k in 1..=steps {
+            let lam = load_factor(lo.powf(p) + (1.0 - lo.powf(p)) * k as f64 / steps as f64, p);
             sum += law.rise(prev * e, lam * e);
             prev = lam;
         }
