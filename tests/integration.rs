@@ -650,7 +650,7 @@ fn resumes_to_the_same_files(dir: &std::path::Path, path: &std::path::Path) {
 fn resolved_cycles_resolve_crack_events_at_their_load_step() {
     // The centre-cracked plate at d = 4 mm, a0 = 10 mm to a = 18 mm, with
     // the damage resolved within cycles. A contact at D = 1 is reset or
-    // breaks at the load step it got there: 21 resets for the ruptures
+    // breaks at the load step it got there: 33 resets for the ruptures
     // (measured; 83 cycles, held 81). Left at D = 1 until the cycle's end,
     // it sheds its load to its neighbours for the rest of the rise and they
     // fail with it: 11 581 resets and 145 cycles.

@@ -38,11 +38,43 @@ pub fn solve_peak(
     solver: &mut QuasiStatic,
     state: &DamageState,
 ) -> Result<Peak, SolveError> {
-    let factors = state.stiffness_factors();
-    let u = solver.solve(&model.lattice, &model.law, &factors)?;
-    let field = ContactField::evaluate(&model.lattice, &model.law, &factors, &u);
+    solve_peak_with(model, solver, state, &state.stiffness_factors())
+}
+
+/// [`solve_peak`] with the contacts' stiffness factors given (inside a
+/// resolved cycle: the contacts whose damage has barely moved keep their
+/// start-of-cycle factor, see [`within_factors`]).
+fn solve_peak_with(
+    model: &Model,
+    solver: &mut QuasiStatic,
+    state: &DamageState,
+    factors: &[f64],
+) -> Result<Peak, SolveError> {
+    let u = solver.solve(&model.lattice, &model.law, factors)?;
+    let field = ContactField::evaluate(&model.lattice, &model.law, factors, &u);
     let response = solver.dofs().response(&model.lattice, &u, &field);
     Ok(model.peak(state, u, field, response))
+}
+
+/// Inside a resolved cycle, a contact whose stiffness factor moved by less
+/// than this fraction of the sub-step tolerance keeps its start-of-cycle
+/// factor in the load steps' solves ([`within_factors`]).
+pub const ACTIVE: f64 = 0.25;
+
+/// The stiffness factors of the load steps of a resolved cycle that started
+/// at `start`: those of `state` for the contacts whose factor moved by more
+/// than `threshold` (the few damaging fast, reset or broken in the cycle),
+/// the start-of-cycle ones for the others. The solver then corrects its
+/// factorisation for the few only (an exact low-rank update, a fraction of
+/// a refactorisation), and the others' ε̄ differ from a full solve's by
+/// the effect of a stiffness change below `threshold`. The cycle's end
+/// state is solved in full.
+pub fn within_factors(start: &[f64], state: &DamageState, threshold: f64) -> Vec<f64> {
+    start
+        .iter()
+        .zip(state.stiffness_factors())
+        .map(|(&s0, s)| if (s - s0).abs() > threshold { s } else { s0 })
+        .collect()
 }
 
 /// Rates at the start of the last accepted step and its length, for the
@@ -133,6 +165,7 @@ impl QuasiStaticStepper {
             ),
         };
         let mut next = state.clone();
+        let start = state.stiffness_factors();
         if steps == 1 {
             // The damage held at its start-of-cycle value.
             for c in 0..next.y.len() {
@@ -174,7 +207,7 @@ impl QuasiStaticStepper {
             // step's are the cycle's start unless the compressive half
             // moved it).
             if taken > 0 || r < 0.0 {
-                let p = self.evaluate(model, &next)?;
+                let p = self.evaluate_within(model, &next, &start)?;
                 request.events.solved(&next, &p);
                 solved = Some(p);
                 self.substep_solves += 1;
@@ -207,14 +240,12 @@ impl QuasiStaticStepper {
         }
         // At the peak the damage of the last step raises the strains again:
         // solve and add that rise until it adds less than a twentieth of
-        // the tolerance (then the state is the one solved).
-        for pass in 0..self.substeps.max_steps {
-            let end = self.evaluate(model, &next)?;
-            if pass > 0 {
-                self.substep_solves += 1;
-            }
-            let mut raised = next.clone();
+        // the tolerance; the state is then solved in full.
+        for _ in 0..self.substeps.max_steps {
+            let end = self.evaluate_within(model, &next, &start)?;
+            self.substep_solves += 1;
             let mut largest = 0.0f64;
+            let mut raised = next.clone();
             for c in 0..raised.y.len() {
                 if raised.broken[c] || raised.damage[c] >= 1.0 {
                     continue;
@@ -230,8 +261,8 @@ impl QuasiStaticStepper {
                     previous[c] = e;
                 }
             }
-            if largest.is_nan() || largest <= 0.05 * self.substeps.tolerance {
-                return Ok(Some((next, end)));
+            if largest.is_nan() || largest <= 0.005 * self.substeps.tolerance {
+                break;
             }
             request.events.solved(&next, &end);
             next = raised;
@@ -246,7 +277,6 @@ impl QuasiStaticStepper {
             }
         }
         let end = self.evaluate(model, &next)?;
-        self.substep_solves += 1;
         Ok(Some((next, end)))
     }
 
@@ -287,6 +317,25 @@ impl QuasiStaticStepper {
             self.previous = None;
         }
         Ok(true)
+    }
+
+    /// A solve inside a resolved cycle that started at the stiffness
+    /// factors `start`: [`Self::evaluate`] with [`within_factors`].
+    fn evaluate_within(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        start: &[f64],
+    ) -> Result<Peak, SolveError> {
+        let factors = within_factors(start, state, self.substeps.tolerance * ACTIVE);
+        match solve_peak_with(model, &mut self.solver, state, &factors) {
+            Err(SolveError::Singular { .. }) if self.solver.ground_stiffness() == 0.0 => {
+                self.solver
+                    .ground_springs(GROUND_SPRING * model.law.springs.kn);
+                solve_peak_with(model, &mut self.solver, state, &factors)
+            }
+            peak => peak,
+        }
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is
@@ -474,5 +523,22 @@ impl Stepper for QuasiStaticStepper {
             preconditioner: self.solver.preconditioner_before_last_solve().cloned(),
             substeps: self.substep_solves,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn load_steps_keep_the_start_factor_of_contacts_that_barely_moved() {
+        // Start factors 1, 0.9, 0.5, 0.8; now D = 0.004 (moved 0.004 < 0.005),
+        // 0.2 (moved 0.1), 0.5 (unchanged), broken (moved 0.8).
+        let start = [1.0, 0.9, 0.5, 0.8];
+        let mut state = DamageState::undamaged(4);
+        state.damage = vec![0.004, 0.2, 0.5, 0.2];
+        state.broken[3] = true;
+        let f = within_factors(&start, &state, 0.005);
+        assert_eq!(f, vec![1.0, 0.8, 0.5, 0.0]);
     }
 }
