@@ -537,7 +537,7 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
 fn resolved_cycles_follow_the_explicit_damage() {
     // SPEC §4a: the d = 4 mm plate (strain 2e-4, ν = 1/3) over 2 cycles.
     // Held, the largest D lags the explicit one by ~10 %; resolved in load
-    // steps (default tolerance), within 1 % (measured -0.26 % and -0.34 %),
+    // steps (default tolerance), within 1 % (measured -0.25 % and -0.32 %),
     // and the stiffness within 0.2 %.
     use demfat::case::WithinCycle;
     let mut explicit = bundled("explicit_small_plate.toml");
