@@ -239,8 +239,8 @@ impl QuasiStaticStepper {
             }
         }
         // At the peak the damage of the last step raises the strains again:
-        // solve and add that rise until it adds less than a twentieth of
-        // the tolerance; the state is then solved in full.
+        // solve and add that rise until it adds less than 1/200 of the
+        // tolerance; the state is then solved in full.
         for _ in 0..self.substeps.max_steps {
             let end = self.evaluate_within(model, &next, &start)?;
             self.substep_solves += 1;
@@ -328,25 +328,28 @@ impl QuasiStaticStepper {
         start: &[f64],
     ) -> Result<Peak, SolveError> {
         let factors = within_factors(start, state, self.substeps.tolerance * ACTIVE);
-        match solve_peak_with(model, &mut self.solver, state, &factors) {
-            Err(SolveError::Singular { .. }) if self.solver.ground_stiffness() == 0.0 => {
-                self.solver
-                    .ground_springs(GROUND_SPRING * model.law.springs.kn);
-                solve_peak_with(model, &mut self.solver, state, &factors)
-            }
-            peak => peak,
-        }
+        self.evaluate_with(model, state, &factors)
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is
     /// singular), the solver gets ground springs of [`GROUND_SPRING`]` · kn`
     /// on every particle from then on and the solve is repeated once.
     pub fn evaluate(&mut self, model: &Model, state: &DamageState) -> Result<Peak, SolveError> {
-        match solve_peak(model, &mut self.solver, state) {
+        self.evaluate_with(model, state, &state.stiffness_factors())
+    }
+
+    /// [`Self::evaluate`] with the stiffness factors given.
+    fn evaluate_with(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        factors: &[f64],
+    ) -> Result<Peak, SolveError> {
+        match solve_peak_with(model, &mut self.solver, state, factors) {
             Err(SolveError::Singular { .. }) if self.solver.ground_stiffness() == 0.0 => {
                 self.solver
                     .ground_springs(GROUND_SPRING * model.law.springs.kn);
-                solve_peak(model, &mut self.solver, state)
+                solve_peak_with(model, &mut self.solver, state, factors)
             }
             peak => peak,
         }
