@@ -316,6 +316,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
     }
     let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
     let every = case.output.checkpoint_every;
+    let interval = std::time::Duration::from_secs_f64(case.output.checkpoint_seconds);
     let (result, solver) = match case.solver.kind {
         SolverKind::Quasistatic => {
             let resume = match resume {
@@ -329,7 +330,11 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
                     Saved::QuasiStatic(Box::new(cp.clone()))
                 })
             });
-            let checkpoints = sink.as_mut().map(|sink| Checkpoints { every, sink });
+            let checkpoints = sink.as_mut().map(|sink| Checkpoints {
+                every,
+                interval,
+                sink,
+            });
             let result = run_loop::run(
                 &model,
                 &mut stepper,
@@ -353,7 +358,11 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
                     Saved::Explicit(Box::new(cp.clone()))
                 })
             });
-            let checkpoints = sink.as_mut().map(|sink| Checkpoints { every, sink });
+            let checkpoints = sink.as_mut().map(|sink| Checkpoints {
+                every,
+                interval,
+                sink,
+            });
             let result = run_loop::run(
                 &model,
                 &mut stepper,

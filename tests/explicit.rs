@@ -316,6 +316,7 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     let full = run(
         Some(Checkpoints {
             every: 10,
+            interval: std::time::Duration::ZERO,
             sink: &mut sink,
         }),
         None,

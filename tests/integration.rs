@@ -560,6 +560,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
         };
         let checkpoints = Checkpoints {
             every: 1,
+            interval: std::time::Duration::ZERO,
             sink: &mut sink,
         };
         let mut first = solver();

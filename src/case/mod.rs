@@ -125,6 +125,9 @@ pub struct Output {
     /// Write `checkpoint.json` at most every this many cycles (and on
     /// Ctrl-C), for `demfat run --resume`.
     pub checkpoint_every: u64,
+    /// And at most every this many seconds of wall time (0: no limit), so
+    /// that long steps do not spend the run writing checkpoints.
+    pub checkpoint_seconds: f64,
 }
 
 /// A validated case.
@@ -155,6 +158,9 @@ pub struct Case {
 
 /// Default cycles between checkpoints.
 pub const DEFAULT_CHECKPOINT_EVERY: u64 = 100;
+
+/// Default `output.checkpoint_seconds`.
+pub const DEFAULT_CHECKPOINT_SECONDS: f64 = 5.0;
 
 /// Default density, kg/m³ (the article gives none).
 pub const DEFAULT_DENSITY: f64 = 2400.0;
@@ -382,6 +388,12 @@ impl Case {
                 "key 'output.checkpoint_every' = {checkpoint_every}: must be >= 1 (cycles)"
             )));
         }
+        let checkpoint_seconds = o.checkpoint_seconds.unwrap_or(DEFAULT_CHECKPOINT_SECONDS);
+        if !(checkpoint_seconds >= 0.0 && checkpoint_seconds.is_finite()) {
+            return Err(CaseError(format!(
+                "key 'output.checkpoint_seconds' = {checkpoint_seconds}: must be >= 0 (seconds of wall time; 0: no limit)"
+            )));
+        }
         let every = o.every.unwrap_or(1);
         if every < 1 {
             return Err(CaseError(format!(
@@ -461,6 +473,7 @@ impl Case {
                 plots: o.plots.unwrap_or(false),
                 snapshots,
                 checkpoint_every: checkpoint_every as u64,
+                checkpoint_seconds,
             },
             specimen,
         })

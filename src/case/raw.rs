@@ -213,6 +213,7 @@ pub struct Output {
     pub plots: Option<bool>,
     pub snapshots: Option<Vec<i64>>,
     pub checkpoint_every: Option<i64>,
+    pub checkpoint_seconds: Option<f64>,
 }
 
 /// The whole file.

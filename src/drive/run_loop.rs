@@ -77,6 +77,9 @@ pub struct Checkpoint<S> {
 pub struct Checkpoints<'a, S> {
     /// At most every this many cycles (and at an interrupt).
     pub every: u64,
+    /// And at most every this much wall time (zero: no limit; an interrupt
+    /// always writes one).
+    pub interval: std::time::Duration,
     /// Writes one (atomically).
     #[allow(clippy::type_complexity)]
     pub sink: &'a mut (dyn FnMut(&Checkpoint<S>) -> std::io::Result<()> + Send),
@@ -143,6 +146,7 @@ pub fn run<S: Stepper>(
     let (mut cycle, mut step, mut resets) = (0u64, 0u64, 0u64);
     let (mut unstable, mut fragment_particles, mut grounded_at) = (false, 0usize, None);
     let mut last_checkpoint = 0u64;
+    let mut written = Instant::now();
     if let Some(cp) = resume {
         if cp.version != CHECKPOINT_VERSION {
             return Err(RunError::CheckpointVersion {
@@ -210,13 +214,16 @@ pub fn run<S: Stepper>(
         }
         let stop = settings.limits.reached(&row, &history, unstable, interrupt);
         if let Some(cp) = checkpoints.as_mut() {
-            let due = cycle >= last_checkpoint + cp.every && stop.is_none();
+            let due = cycle >= last_checkpoint + cp.every
+                && written.elapsed() >= cp.interval
+                && stop.is_none();
             if due || stop == Some(StopReason::Interrupted) {
                 match &at_row {
                     Some(c) => (cp.sink)(c)?,
                     None => (cp.sink)(&snapshot(history.clone(), saved))?,
                 }
                 last_checkpoint = cycle;
+                written = Instant::now();
             }
         }
         history.push(row);
