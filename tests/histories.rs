@@ -9,7 +9,8 @@ use common::resumes_to_the_same_files;
 use demfat::laws::damage::LoadRatio;
 use demfat::model::schedule::{Block, Schedule};
 use demfat::studies::fixtures::{
-    at_diameter, four_point_beam, simulate, strain_plate, stress_plate,
+    at_diameter, centre_cracked_plate, four_point_beam, simulate, strain_plate, stress_plate,
+    ARTICLE_PARIS,
 };
 
 /// `case` with the blocks `(cycles, amplitude)` at its own ratio, run once.
@@ -104,6 +105,65 @@ fn one_constant_block_is_the_constant_amplitude_run() {
         assert_eq!(b.block, Some(1));
         b.block = None;
         assert_eq!(*a, b);
+    }
+}
+
+/// The centre-cracked plate a0 = 10 mm, d = 2 mm with the article's Paris
+/// law, stopped at a = `until`.
+fn cracked_plate(until: f64) -> Case {
+    let mut case = centre_cracked_plate(0.010, 0.002);
+    case.paris = Some(ARTICLE_PARIS);
+    case.stop.crack_length = Some(until);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 400;
+    case
+}
+
+#[test]
+fn crack_growth_in_one_constant_block_is_the_constant_amplitude_run() {
+    // The Paris clock of a block at the reference load counts cycles: the
+    // same rows and ruptures bit for bit (the block column aside).
+    let case = cracked_plate(0.014);
+    let plain = simulate(&case).unwrap();
+    let blocks = simulate(&with_blocks(&case, &[(1000, case.loading.amplitude)])).unwrap();
+    assert!(
+        plain.ruptures.len() >= 8,
+        "{} ruptures",
+        plain.ruptures.len()
+    );
+    assert_eq!(plain.ruptures, blocks.ruptures);
+    assert_eq!(plain.history.len(), blocks.history.len());
+    for (a, b) in plain.history.iter().zip(&blocks.history) {
+        let mut b = b.clone();
+        b.block = None;
+        assert_eq!(*a, b);
+    }
+}
+
+#[test]
+fn a_block_at_a_scaled_load_grows_the_crack_as_that_load_does() {
+    // A block at 1.1 × the reference: peaks solved at the reference, the
+    // damage rates scaled by 1.1^(β+1), the Paris clock by 1.1^m and the
+    // ruptures' ΔK by 1.1. The plain run at 1.1 × the amplitude breaks the
+    // same contacts in the same cycles, with the same ΔK to rounding.
+    let case = cracked_plate(0.014);
+    let mut loud = case.clone();
+    loud.loading.amplitude *= 1.1;
+    let plain = simulate(&loud).unwrap();
+    let blocks = simulate(&with_blocks(&case, &[(1000, loud.loading.amplitude)])).unwrap();
+    assert!(
+        plain.ruptures.len() >= 8,
+        "{} ruptures",
+        plain.ruptures.len()
+    );
+    assert_eq!(plain.ruptures.len(), blocks.ruptures.len());
+    for (a, b) in plain.ruptures.iter().zip(&blocks.ruptures) {
+        assert_eq!((a.cycle, a.contact), (b.cycle, b.contact));
+        assert!(
+            (a.delta_k / b.delta_k - 1.0).abs() < 1e-9,
+            "{a:?} against {b:?}"
+        );
+        assert!((a.dadn / b.dadn - 1.0).abs() < 1e-9);
     }
 }
 

@@ -411,9 +411,7 @@ impl Case {
         }
         let snapshots = snapshots.into_iter().map(|n| n as u64).collect();
         if schedule.is_some() {
-            let unsupported = if f.paris.is_some() {
-                Some(("crack growth", "[paris]"))
-            } else if s.kind == SolverKind::Explicit {
+            let unsupported = if s.kind == SolverKind::Explicit {
                 Some(("the explicit mode", "solver.kind = \"explicit\""))
             } else if substeps.mode == WithinCycle::Resolved {
                 Some(("resolved cycles", "solver.within_cycle = \"resolved\""))

@@ -19,6 +19,7 @@ use crate::drive::stepper::{Advance, CycleEvents, Events, Resolved, StepRequest,
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::lattice::ids::ParticleId;
+use crate::model::schedule::Schedule;
 use crate::model::state::DamageState;
 use crate::model::Model;
 
@@ -32,7 +33,7 @@ pub struct RunSettings {
     pub landmarks: Vec<u64>,
     /// A load history in blocks: steps land on its boundaries, and each
     /// block's load sets the damage rates (None: constant amplitude).
-    pub schedule: Option<crate::model::schedule::Schedule>,
+    pub schedule: Option<Schedule>,
 }
 
 /// Format version of [`Checkpoint`]; a checkpoint of another version is
@@ -252,6 +253,7 @@ pub fn run<S: Stepper>(
                 observers: &mut *observers,
                 before: &before,
                 cycle: cycle + 1,
+                schedule: settings.schedule.as_ref(),
                 collected: Vec::new(),
             };
             let mut request = StepRequest {
@@ -299,6 +301,7 @@ pub fn run<S: Stepper>(
             g,
             &mut state,
             (cycle, cycle as f64),
+            settings.schedule.as_ref(),
             &rate_d,
             observers,
         )?;
@@ -350,6 +353,8 @@ struct Within<'a, 'o> {
     before: &'a [f64],
     /// The cycle the step ends (labels its ruptures).
     cycle: u64,
+    /// The load history, if any (its Paris clock and loads).
+    schedule: Option<&'a Schedule>,
     /// The events resolved, for the loop's counters.
     collected: Vec<Events>,
 }
@@ -374,6 +379,7 @@ impl CycleEvents for Within<'_, '_> {
             g,
             state,
             (self.cycle, at),
+            self.schedule,
             &rate_d,
             self.observers,
         )?;
@@ -389,17 +395,28 @@ impl CycleEvents for Within<'_, '_> {
 }
 
 /// Resolves the contacts at D = 1 of `state` with the crack rules (SPEC §5)
-/// at `(cycle, at)` (the ruptures' cycle, the time for N_c), reports the
-/// ruptures to the observers and, after ruptures, removes the fragments.
+/// at `(cycle, at)` (the ruptures' cycle, the time in cycles for N_c;
+/// under a load `schedule`, N_c on its Paris clock and ΔK at the load of
+/// `cycle`), reports the ruptures to the observers and, after ruptures,
+/// removes the fragments.
+#[allow(clippy::too_many_arguments)]
 fn resolve_events(
     model: &Model,
     growth: &mut Growth,
     state: &mut DamageState,
     (cycle, at): (u64, f64),
+    schedule: Option<&Schedule>,
     rate_d: &[f64],
     observers: &mut [&mut dyn Observer],
 ) -> std::io::Result<Events> {
-    let resolution = growth.resolve(model, state, cycle, at, rate_d);
+    let (at, load) = match (schedule, model.paris) {
+        (Some(s), Some(p)) => (
+            s.paris_clock(at, p.m, model.ratio),
+            Some(s.load_of(cycle.max(1))),
+        ),
+        _ => (at, None),
+    };
+    let resolution = growth.resolve(model, state, cycle, at, load, rate_d);
     for r in &resolution.ruptures {
         for o in observers.iter_mut() {
             o.rupture(r)?;

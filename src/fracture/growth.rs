@@ -24,7 +24,8 @@ use crate::lattice::ids::ContactId;
 use crate::laws::contact::ContactField;
 use crate::laws::damage::L2r;
 use crate::laws::pairs::{contact_stress, PairField};
-use crate::laws::paris::Paris;
+use crate::laws::paris::{range_fraction, Paris};
+use crate::model::schedule::Load;
 use crate::model::state::DamageState;
 use crate::model::Model;
 
@@ -231,14 +232,19 @@ impl Growth {
 
     /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
     /// Paris criterion break, all others are reset. `cycle` labels the
-    /// ruptures; `at` is the time in (fractional) cycles from which N_c is
-    /// counted (`cycle` at the end of a cycle, less inside it).
+    /// ruptures; `at` is the time from which N_c is counted: cycles
+    /// (fractional inside a cycle) at constant amplitude, the Paris clock
+    /// of a load history (`Schedule::paris_clock`: reference cycles), whose
+    /// running `load` then scales the ΔK and K_max that the energy path
+    /// gives at the reference load (the threshold and the toughness apply
+    /// to the running load's; the ruptures report it).
     pub fn resolve(
         &mut self,
         model: &Model,
         state: &mut DamageState,
         cycle: u64,
         at: f64,
+        load: Option<Load>,
         rate_d: &[f64],
     ) -> Resolution {
         let l = &model.lattice;
@@ -263,22 +269,24 @@ impl Growth {
                     .unwrap_or(1.0)
                     .max(1e-6);
                 let da = 0.5 * l.diameter * cos_psi;
+                // At the reference load, then for the running one.
                 let delta_g = self.energy[k] / (model.thickness * da);
                 let delta_k = (model.elastic.young * delta_g).sqrt();
                 let dadn = self.paris.c * delta_k.powf(self.paris.m);
                 let n_c = (at - self.since[k]).max(0.0);
-                let k_max = match model.ratio.value() {
-                    r if r > 0.0 => delta_k / (1.0 - r),
-                    _ => delta_k,
-                };
-                if self.paris.toughness.is_some_and(|kc| k_max >= kc) {
+                let k_max = delta_k / range_fraction(model.ratio);
+                let (range, peak) =
+                    load.map_or((1.0, 1.0), |l| (l.range_scale(model.ratio), l.scale));
+                let (delta_k_now, k_max_now) = (range * delta_k, peak * k_max);
+                if self.paris.toughness.is_some_and(|kc| k_max_now >= kc) {
                     out.unstable = true;
                 }
-                let above_threshold = self.paris.threshold.is_none_or(|th| delta_k >= th);
+                let above_threshold = self.paris.threshold.is_none_or(|th| delta_k_now >= th);
                 if above_threshold && dadn * n_c >= da {
                     breaks = true;
                     let m = l.midpoint(c);
-                    broke.push((c, m, delta_g, delta_k, dadn));
+                    let dadn_now = self.paris.c * delta_k_now.powf(self.paris.m);
+                    broke.push((c, m, range * range * delta_g, delta_k_now, dadn_now));
                 }
             }
             if breaks {
@@ -439,7 +447,7 @@ mod tests {
             g.energy[tip.idx()] = energy;
             let mut s = state.clone();
             s.set_y(&model.l2r, tip.idx(), model.l2r.y_at_failure());
-            let res = g.resolve(&model, &mut s, cycle, cycle as f64, &rate);
+            let res = g.resolve(&model, &mut s, cycle, cycle as f64, None, &rate);
             assert_eq!(s.broken[tip.idx()], breaks, "cycle {cycle}");
             if breaks {
                 assert_eq!(res.ruptures.len(), 1);

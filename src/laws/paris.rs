@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::laws::damage::LoadRatio;
+
 /// Paris-law parameters (crack growth), SI.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Paris {
@@ -14,4 +16,25 @@ pub struct Paris {
     pub threshold: Option<f64>,
     /// Toughness K_c, Pa·√m.
     pub toughness: Option<f64>,
+}
+
+/// `ΔK / K_max` of a cycle at load ratio R: `1 - R` when R > 0, and 1 when
+/// R ≤ 0 (the compressive part of a cycle closes the crack and adds no
+/// range).
+pub fn range_fraction(ratio: LoadRatio) -> f64 {
+    1.0 - ratio.value().max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_tensile_part_of_a_cycle_is_its_range() {
+        let r = |v| range_fraction(LoadRatio::new(v).unwrap());
+        assert_eq!(r(-1.0), 1.0);
+        assert_eq!(r(0.0), 1.0);
+        assert_eq!(r(0.1), 0.9);
+        assert_eq!(r(0.5), 0.5);
+    }
 }

@@ -29,6 +29,25 @@ fn one() -> f64 {
     1.0
 }
 
+impl Load {
+    /// ΔK of a cycle of this load over ΔK at the reference load of ratio
+    /// `reference`: the field scales with the load, and only the tensile
+    /// part of a cycle counts (`crate::laws::paris::range_fraction`).
+    pub fn range_scale(&self, reference: LoadRatio) -> f64 {
+        use crate::laws::paris::range_fraction;
+        self.scale * range_fraction(self.ratio) / range_fraction(reference)
+    }
+
+    /// The reference cycles that one cycle of this load is worth to the
+    /// Paris law `da/dN = c ΔK^m`: `weight (ΔK / ΔK_ref)^m`.
+    pub fn paris_cycles(&self, m: f64, reference: LoadRatio) -> f64 {
+        if self.scale == 0.0 {
+            return 0.0;
+        }
+        self.weight * self.range_scale(reference).powf(m)
+    }
+}
+
 /// One block of a load history.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize)]
 pub struct Block {
@@ -144,6 +163,41 @@ impl Schedule {
         }
     }
 
+    /// The Paris clock at time `at` (cycles, fractional inside a cycle): the
+    /// reference cycles that the history's cycles up to `at` are worth to
+    /// `da/dN = c ΔK^m` ([`Load::paris_cycles`]); a crack tip's Paris time
+    /// is counted on it, so that a tip breaks after `Δa / (c ΔK_ref^m)` of
+    /// it whatever the blocks between.
+    pub fn paris_clock(&self, at: f64, m: f64, reference: LoadRatio) -> f64 {
+        let worth = |b: &Block| {
+            Load {
+                scale: b.amplitude / self.reference,
+                ratio: b.ratio,
+                weight: b.weight,
+            }
+            .paris_cycles(m, reference)
+        };
+        let at = match self.total() {
+            Some(total) => at.min(total as f64),
+            None => at,
+        }
+        .max(0.0);
+        let pass = self.pass() as f64;
+        let passes = (at / pass).floor();
+        let per_pass: f64 = self.blocks.iter().map(|b| b.cycles as f64 * worth(b)).sum();
+        let mut clock = passes * per_pass;
+        let mut within = at - passes * pass;
+        for b in &self.blocks {
+            let n = within.min(b.cycles as f64);
+            clock += n * worth(b);
+            within -= n;
+            if within <= 0.0 {
+                break;
+            }
+        }
+        clock
+    }
+
     /// The first block boundary after `completed` cycles: the number of
     /// completed cycles at which the running block ends (None past the end).
     pub fn next_boundary(&self, completed: u64) -> Option<u64> {
@@ -224,6 +278,30 @@ mod tests {
             .blocks
             .iter()
             .any(|b| b.amplitude == 3.0 && b.weight == 1.0));
+    }
+
+    #[test]
+    fn the_paris_clock_counts_reference_cycles() {
+        // Blocks of 3 cycles at half the reference and 2 of rest, twice:
+        // each loaded cycle is worth 0.5^m reference cycles, a rest none.
+        let s = schedule(Some(2));
+        let r = LoadRatio::new(-1.0).unwrap();
+        let m = 3.0;
+        assert_eq!(s.paris_clock(0.0, m, r), 0.0);
+        assert_eq!(s.paris_clock(2.0, m, r), 0.25);
+        assert_eq!(s.paris_clock(4.5, m, r), 0.375);
+        assert_eq!(s.paris_clock(6.5, m, r), 0.375 + 0.1875);
+        // Past the end of the history the clock stops.
+        assert_eq!(s.paris_clock(50.0, m, r), 0.75);
+        // R = 0.5 halves the range against a reference at R = -1 (2^-m),
+        // and a half cycle counts half.
+        let half = Load {
+            scale: 1.0,
+            ratio: LoadRatio::new(0.5).unwrap(),
+            weight: 0.5,
+        };
+        assert_eq!(half.paris_cycles(m, r), 0.0625);
+        assert_eq!(half.range_scale(LoadRatio::new(0.5).unwrap()), 1.0);
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! finest lattices, with the observed order checked in `--full`.
 
 mod crack;
+pub mod histories;
 pub mod report;
 pub mod specimens;
 mod uncracked;
@@ -300,6 +301,8 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         Box::new(move || specimens::disc_elastic(if full { &[0.001, 0.0005] } else { &[0.001] })),
         Box::new(|| specimens::specimen_sn(0.004, 0.002)),
         Box::new(|| specimens::notched_beam_kcal(0.002, 0.15)),
+        Box::new(histories::miner_two_levels),
+        Box::new(|| histories::crack_growth_blocks(0.010, 0.002, 0.020, (1.1, 0.9))),
     ];
     if full {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
