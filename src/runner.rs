@@ -236,6 +236,23 @@ pub fn map_cycles(case: &Case) -> Vec<u64> {
     v
 }
 
+/// The Miner sum of a load history whose every loaded block gives its
+/// constant-amplitude life (`[[loading.block]] life`): `Σ n_i / N_i` with
+/// n_i the cycles at each load up to the run's life (its last cycle when it
+/// did not fail), and the loads; None otherwise.
+fn miner_summary(case: &Case, result: &RunResult, life_ratio: f64) -> Option<serde_json::Value> {
+    let schedule = case.loading.schedule.as_ref()?;
+    let end = result
+        .cycles_to_stiffness(life_ratio, case.stop.reference_cycle)
+        .unwrap_or(result.cycles() as f64);
+    let loads = schedule.cycles_at_loads(end);
+    let sum = loads
+        .iter()
+        .map(|l| l.life.map(|n| l.cycles / n))
+        .sum::<Option<f64>>()?;
+    Some(json!({ "sum": sum, "until_cycle": end, "loads": loads }))
+}
+
 /// Runs `case`.
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Failure> {
     // A quasi-static run without a thread count uses the caller's pool; an
@@ -426,6 +443,7 @@ fn write_summary(
             "stiffness_ratio": life_ratio,
             "cycles": result.cycles_to_stiffness(life_ratio, case.stop.reference_cycle),
         },
+        "miner": miner_summary(case, result, life_ratio),
         "final_stiffness_ratio": result.history.last().map(|r| r.stiffness_ratio),
         "final_crack_length": result.history.last().map(|r| r.crack_length),
         "ruptures": result.ruptures.len(),

@@ -25,6 +25,7 @@ fn with_blocks(case: &Case, blocks: &[(u64, f64)]) -> Case {
                 amplitude,
                 ratio,
                 weight: 1.0,
+                life: None,
             })
             .collect(),
         repeat: Some(1),
@@ -273,6 +274,30 @@ fn demfat_miner_prints_the_sum_of_the_bundled_programme() {
     let last = text.lines().last().unwrap();
     let sum: f64 = last.rsplit(' ').next().unwrap().parse().unwrap();
     assert!((sum - 1.0).abs() < 0.01, "{last}");
+    // The case gives both lives: `demfat run` records the sum, n_i counted
+    // to the life (52 cycles at the first load, the rest at the second).
+    let dir = std::env::temp_dir().join(format!("demfat-miner-summary-{}", std::process::id()));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .args(["run", "cases/two_level_strain_plate.toml", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let miner = &summary["miner"];
+    let life = summary["life"]["cycles"].as_f64().unwrap();
+    let loads = miner["loads"].as_array().unwrap();
+    assert_eq!(loads[0]["cycles"].as_f64(), Some(52.0));
+    assert_eq!(loads[1]["cycles"].as_f64(), Some(life - 52.0));
+    let expected = 52.0 / 104.88 + (life - 52.0) / 42.18;
+    assert!((miner["sum"].as_f64().unwrap() - expected).abs() < 1e-12);
+    assert!((expected - sum).abs() < 1e-3, "{expected} against {last}");
+    std::fs::remove_dir_all(&dir).ok();
     // A case without a history is refused with exit code 2.
     let plain = std::process::Command::new(env!("CARGO_BIN_EXE_demfat"))
         .args(["miner", "cases/uncracked_plate.toml"])

@@ -83,11 +83,21 @@ pub(super) fn schedule(
             }
             None => ratio,
         };
+        if let Some(life) = b.life {
+            if !(life.is_finite() && life > 0.0) {
+                return Err(CaseError(format!(
+                    "key '{}' = {}: must be > 0 (cycles: the constant-amplitude life at the block's load)",
+                    key("life"),
+                    num(life)
+                )));
+            }
+        }
         blocks.push(Block {
             cycles: b.cycles as u64,
             amplitude: b.amplitude,
             ratio,
             weight: 1.0,
+            life: b.life,
         });
     }
     let repeat = match &l.repeat {

@@ -151,6 +151,7 @@ pub struct Block {
     pub cycles: i64,
     pub amplitude: f64,
     pub ratio: Option<f64>,
+    pub life: Option<f64>,
 }
 
 /// `loading.repeat`: a count or `"forever"`.

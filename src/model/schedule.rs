@@ -60,6 +60,22 @@ pub struct Block {
     /// The fraction of a full cycle each of its cycles is (0.5: a half
     /// cycle of a rainflow count).
     pub weight: f64,
+    /// The constant-amplitude life at the block's load that the user gave
+    /// (`[[loading.block]] life`, cycles), for the Miner sum.
+    pub life: Option<f64>,
+}
+
+/// The cycles a history spent at one of its distinct loads.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LoadCycles {
+    /// Peak amplitude, in the control's unit.
+    pub amplitude: f64,
+    /// Load ratio R.
+    pub ratio: LoadRatio,
+    /// Cycles at it (half cycles count half), n_i.
+    pub cycles: f64,
+    /// Its constant-amplitude life N_i, where a block gave it.
+    pub life: Option<f64>,
 }
 
 /// Blocks run in order, `repeat` times (None: until a stop).
@@ -115,6 +131,7 @@ impl Schedule {
                     amplitude,
                     ratio,
                     weight,
+                    life: None,
                 }),
             }
         }
@@ -161,6 +178,45 @@ impl Schedule {
             ratio: b.ratio,
             weight: b.weight,
         }
+    }
+
+    /// The cycles spent at each distinct load (in the order they first
+    /// run; rests left out) in the first `end` cycles of the history (the
+    /// last one fractional).
+    pub fn cycles_at_loads(&self, end: f64) -> Vec<LoadCycles> {
+        let end = match self.total() {
+            Some(total) => end.min(total as f64),
+            None => end,
+        }
+        .max(0.0);
+        let pass = self.pass() as f64;
+        let passes = (end / pass).floor();
+        let mut within = end - passes * pass;
+        let mut out: Vec<LoadCycles> = Vec::new();
+        for b in &self.blocks {
+            let partial = within.min(b.cycles as f64);
+            within -= partial;
+            if b.amplitude == 0.0 {
+                continue;
+            }
+            let n = (passes * b.cycles as f64 + partial) * b.weight;
+            match out
+                .iter_mut()
+                .find(|l| l.amplitude == b.amplitude && l.ratio == b.ratio)
+            {
+                Some(l) => {
+                    l.cycles += n;
+                    l.life = l.life.or(b.life);
+                }
+                None => out.push(LoadCycles {
+                    amplitude: b.amplitude,
+                    ratio: b.ratio,
+                    cycles: n,
+                    life: b.life,
+                }),
+            }
+        }
+        out
     }
 
     /// The Paris clock at time `at` (cycles, fractional inside a cycle): the
@@ -230,12 +286,14 @@ mod tests {
                     amplitude: 2.0,
                     ratio: r,
                     weight: 1.0,
+                    life: None,
                 },
                 Block {
                     cycles: 2,
                     amplitude: 0.0,
                     ratio: r,
                     weight: 1.0,
+                    life: None,
                 },
             ],
             repeat,
@@ -278,6 +336,17 @@ mod tests {
             .blocks
             .iter()
             .any(|b| b.amplitude == 3.0 && b.weight == 1.0));
+    }
+
+    #[test]
+    fn the_cycles_at_each_load_add_up_over_passes() {
+        // 3 loaded cycles a pass of 5: 10.5 cycles are two passes and half
+        // a loaded cycle; the rest is left out.
+        let s = schedule(Some(3));
+        let loads = s.cycles_at_loads(10.5);
+        assert_eq!(loads.len(), 1);
+        assert_eq!((loads[0].amplitude, loads[0].cycles), (2.0, 6.5));
+        assert_eq!(s.cycles_at_loads(100.0)[0].cycles, 9.0);
     }
 
     #[test]

@@ -62,28 +62,16 @@ pub fn miner(case: &Case) -> Result<Miner, String> {
     let (history_life, ran) = life_of(case)?;
     let end = history_life.unwrap_or(ran as f64);
     // The cycles at each distinct load up to the history's end.
-    let mut rows: Vec<MinerRow> = Vec::new();
-    let mut n = 0u64;
-    while (n as f64) < end {
-        let block = &schedule.blocks[schedule.block_of(n + 1)];
-        let cycle = (end - n as f64).min(1.0) * block.weight;
-        n += 1;
-        if block.amplitude == 0.0 {
-            continue;
-        }
-        match rows
-            .iter_mut()
-            .find(|r| r.amplitude == block.amplitude && r.ratio == block.ratio)
-        {
-            Some(r) => r.cycles += cycle,
-            None => rows.push(MinerRow {
-                amplitude: block.amplitude,
-                ratio: block.ratio,
-                cycles: cycle,
-                life: None,
-            }),
-        }
-    }
+    let mut rows: Vec<MinerRow> = schedule
+        .cycles_at_loads(end)
+        .into_iter()
+        .map(|l| MinerRow {
+            amplitude: l.amplitude,
+            ratio: l.ratio,
+            cycles: l.cycles,
+            life: None,
+        })
+        .collect();
     for row in &mut rows {
         let mut alone = case.clone();
         alone.loading.schedule = None;
@@ -109,6 +97,7 @@ mod tests {
             amplitude,
             ratio,
             weight: 1.0,
+            life: None,
         };
         case.loading.schedule = Some(Schedule {
             blocks: vec![block(52, 1.25e-4), block(1_000_000, 1.5e-4)],

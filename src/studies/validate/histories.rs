@@ -19,6 +19,7 @@ fn two_blocks(case: &Case, first: f64, n1: u64, then: f64) -> Case {
         amplitude: scale * case.loading.amplitude,
         ratio,
         weight: 1.0,
+        life: None,
     };
     c.loading.schedule = Some(Schedule {
         blocks: vec![block(n1, first), block(u64::MAX / 4, then)],
