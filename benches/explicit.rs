@@ -24,6 +24,7 @@ fn steps(c: &mut Criterion) {
         mean: 0.0,
         amplitude: 1.0,
         omega: std::f64::consts::TAU * 25.0,
+        turning: None,
     };
     let damping = Damping {
         normal: 0.0295,

@@ -20,6 +20,7 @@ fn main() {
         mean: 0.0,
         amplitude: 1.0,
         omega: std::f64::consts::TAU * 25.0,
+        turning: None,
     };
     let damping = Damping {
         normal: 0.0295,

@@ -178,11 +178,12 @@ pub fn quasi_static_stepper(case: &Case, model: &Model) -> Result<QuasiStaticSte
 /// The explicit stepper of a case.
 pub fn explicit_stepper(case: &Case, model: &Model) -> Result<ExplicitStepper, Failure> {
     let solver = QuasiStatic::new(&model.lattice, model.dofs(case)).map_err(RunError::from)?;
-    Ok(ExplicitStepper::new(
-        solver,
-        explicit_settings(case, model)?,
-        model.ratio.value(),
-    ))
+    let stepper =
+        ExplicitStepper::new(solver, explicit_settings(case, model)?, model.ratio.value());
+    Ok(match &case.loading.schedule {
+        Some(schedule) => stepper.with_history(schedule.load_of(1)),
+        None => stepper,
+    })
 }
 
 /// Default dashpot coefficient as a fraction of the critical damping

@@ -90,6 +90,7 @@ fn energy_is_conserved_without_damping_and_damage() {
         mean: 0.0,
         amplitude: 0.0,
         omega: 1.0,
+        turning: None,
     };
     let none = Damping {
         normal: 0.0,
@@ -353,6 +354,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
         mean: 0.0,
         amplitude: 1.0,
         omega: std::f64::consts::TAU * 500.0,
+        turning: None,
     };
     let damping = Damping {
         normal: 0.01,
@@ -570,4 +572,131 @@ fn resolved_cycles_follow_the_explicit_damage() {
         assert!(r.substeps > h.substeps, "cycle {n}: no load steps");
     }
     assert_eq!(held.history[2].substeps, 0);
+}
+
+/// The small plate at 250 Hz (ten times fewer steps a cycle) for `cycles`
+/// cycles, with the blocks `(cycles, scale of the amplitude)` if any.
+fn fast_small_plate(cycles: u64, blocks: &[(u64, f64)]) -> Case {
+    use demfat::model::schedule::{Block, Schedule};
+    let mut case = bundled("explicit_small_plate.toml");
+    case.loading.frequency = 250.0;
+    case.stop.max_cycles = cycles;
+    if !blocks.is_empty() {
+        let (ratio, reference) = (case.loading.ratio, case.loading.amplitude);
+        case.loading.schedule = Some(Schedule {
+            blocks: blocks
+                .iter()
+                .map(|&(cycles, scale)| Block {
+                    cycles,
+                    amplitude: scale * reference,
+                    ratio,
+                    weight: 1.0,
+                    life: None,
+                })
+                .collect(),
+            repeat: Some(1),
+            reference,
+        });
+    }
+    case
+}
+
+#[test]
+fn explicit_blocks_follow_the_constant_amplitude_runs() {
+    use demfat::studies::fixtures::simulate;
+    // One block at the reference: the plain run bit for bit.
+    let plain = simulate(&fast_small_plate(2, &[])).unwrap();
+    let one = simulate(&fast_small_plate(2, &[(100, 1.0)])).unwrap();
+    assert_eq!(plain.history.len(), one.history.len());
+    for (a, b) in plain.history.iter().zip(&one.history) {
+        let mut b = b.clone();
+        b.block = None;
+        assert_eq!(*a, b);
+    }
+    // A block at 0.8 × the reference: the motion at 0.8 × the reference
+    // displacements, the rows measured at the reference. The plain run at
+    // 0.8 × the amplitude, to rounding.
+    let mut quiet = fast_small_plate(2, &[]);
+    quiet.loading.amplitude *= 0.8;
+    let quiet = simulate(&quiet).unwrap();
+    let scaled = simulate(&fast_small_plate(2, &[(100, 0.8)])).unwrap();
+    for (a, b) in quiet.history.iter().zip(&scaled.history).skip(1) {
+        assert!(a.damage_max > 0.05, "{a:?}");
+        assert!(
+            (a.damage_max / b.damage_max - 1.0).abs() < 1e-9,
+            "{a:?} against {b:?}"
+        );
+        assert!((a.stiffness_ratio / b.stiffness_ratio - 1.0).abs() < 1e-9);
+        assert!((a.response / (0.8 * b.response) - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
+    // One cycle at the reference, then 0.6 ×: the load factor is
+    // continuous through the valley between them, and a run resumed from
+    // each checkpoint gives the rows of the uninterrupted one.
+    use demfat::drive::explicit::integrator::Turning;
+    use demfat::drive::explicit::ExplicitSaved;
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
+    use std::sync::atomic::AtomicBool;
+    let omega = std::f64::consts::TAU;
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega,
+        turning: Some(Turning {
+            cycle: 2,
+            earlier: [1.0, -1.0],
+            peak: 0.6,
+        }),
+    };
+    // Valley of cycle 1 at 3/4 of a period, peak of cycle 2 at 5/4.
+    assert!((load.factor(0.75 - 1e-9) + 1.0).abs() < 1e-12);
+    assert!((load.factor(0.75 + 1e-9) + 1.0).abs() < 1e-12);
+    assert!((load.factor(1.0) + 0.2).abs() < 1e-12);
+    assert!((load.factor(1.25) - 0.6).abs() < 1e-12);
+    assert!(load.rate(0.75 + 1e-9).abs() < 1e-6);
+
+    type Saved = Checkpoint<ExplicitSaved>;
+    let case = fast_small_plate(3, &[(1, 1.0), (10, 0.6)]);
+    let model = Model::from_case(&case).unwrap();
+    let settings = demfat::runner::settings(&case);
+    let stop = AtomicBool::new(false);
+    let go = |checkpoints: Option<Checkpoints<ExplicitSaved>>, resume: Option<Saved>| {
+        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
+        run(
+            &model,
+            &mut stepper,
+            &settings,
+            &mut [],
+            &stop,
+            checkpoints,
+            resume,
+        )
+        .unwrap()
+    };
+    let mut saved: Vec<Saved> = Vec::new();
+    let mut sink = |cp: &Saved| {
+        saved.push(cp.clone());
+        Ok(())
+    };
+    let full = go(
+        Some(Checkpoints {
+            every: 1,
+            interval: std::time::Duration::ZERO,
+            sink: &mut sink,
+        }),
+        None,
+    );
+    assert_eq!(full.history.len(), 4);
+    // The second block damages less per cycle than the first.
+    let gain = |k: usize| full.history[k].damage_max - full.history[k - 1].damage_max;
+    assert!(gain(2) < 0.5 * gain(1), "{:?}", full.history);
+    assert_eq!(saved.len(), 2);
+    for cp in saved {
+        let at = cp.cycle;
+        let resumed = go(None, Some(cp));
+        assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
+    }
 }

@@ -411,8 +411,20 @@ impl Case {
         }
         let snapshots = snapshots.into_iter().map(|n| n as u64).collect();
         if schedule.is_some() {
-            let unsupported = if s.kind == SolverKind::Explicit {
-                Some(("the explicit mode", "solver.kind = \"explicit\""))
+            let explicit = s.kind == SolverKind::Explicit;
+            let unsupported = if explicit && l.history.is_some() {
+                Some((
+                    "the explicit mode for a counted file (its half cycles)",
+                    "solver.kind = \"explicit\"",
+                ))
+            } else if explicit && f.paris.is_some() {
+                Some(("crack growth in the explicit mode", "[paris]"))
+            } else if explicit
+                && schedule
+                    .as_ref()
+                    .is_some_and(|s| s.blocks.iter().any(|b| b.amplitude == 0.0))
+            {
+                Some(("rests in the explicit mode", "the rest blocks"))
             } else if substeps.mode == WithinCycle::Resolved {
                 Some(("resolved cycles", "solver.within_cycle = \"resolved\""))
             } else {

@@ -19,9 +19,10 @@ pub enum RunError {
         /// The time step, s.
         dt: f64,
     },
-    /// The explicit mode runs constant amplitude only.
-    #[error("the explicit mode runs constant amplitude only: use solver.kind = \"quasistatic\" with [[loading.block]]")]
-    ConstantAmplitudeOnly,
+    /// The explicit mode runs whole cycles of a stepper built for a load
+    /// history only.
+    #[error("the explicit mode runs whole cycles of [[loading.block]] histories only: use solver.kind = \"quasistatic\" for a counted loading.history file")]
+    WholeCyclesOnly,
     /// The worker threads could not be started.
     #[error("cannot start the worker threads: {0}")]
     Threads(String),

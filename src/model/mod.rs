@@ -71,6 +71,35 @@ pub struct Peak {
     pub rates: Vec<f64>,
 }
 
+impl Peak {
+    /// The same state at `k` times the load (the lattice is linear at fixed
+    /// damage): displacements, forces, strains, stresses and the response
+    /// times `k`; the rates are left as they are.
+    pub fn rescale(&mut self, k: f64) {
+        let times = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x *= k);
+        times(&mut self.u);
+        times(&mut self.field.dn);
+        times(&mut self.field.dt);
+        times(&mut self.field.normal);
+        times(&mut self.field.shear);
+        for x in self
+            .pairs
+            .strain
+            .iter_mut()
+            .chain(self.pairs.stress.iter_mut())
+        {
+            *x = *x * k;
+        }
+        for e in &mut self.pairs.equivalent {
+            e[0] *= k;
+            e[1] *= k;
+        }
+        times(&mut self.strains.plus);
+        times(&mut self.strains.minus);
+        self.response *= k;
+    }
+}
+
 impl Model {
     /// The undamaged state, with the contacts across the initial crack broken.
     pub fn initial_state(&self) -> DamageState {

@@ -24,7 +24,8 @@ enum Motion {
 }
 
 /// The load factor `λ(t) = (1+R)/2 + (1-R)/2 sin ωt`: 1 at the peaks,
-/// R at the troughs.
+/// R at the troughs; under a load history, the same sine between the
+/// turning points of the running cycles.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct LoadHistory {
     /// Mean load factor (1+R)/2.
@@ -33,17 +34,55 @@ pub struct LoadHistory {
     pub amplitude: f64,
     /// Angular frequency ω, rad/s.
     pub omega: f64,
+    /// Under a load history: the turning points around the peak the motion
+    /// is heading for.
+    pub turning: Option<Turning>,
+}
+
+/// The turning points of a load history around the peak of cycle `cycle`
+/// (load factors, relative to the reference peak): the load falls from the
+/// previous cycle's peak to its valley, then rises to this cycle's peak.
+/// Each half is a half sine (zero slope at the turning points), so a change
+/// of block is smooth.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Turning {
+    /// The cycle whose peak comes next (1, 2, ...).
+    pub cycle: u64,
+    /// Peak and valley of the cycle before it (for cycle 1: its own, so
+    /// that the motion starts at its mean).
+    pub earlier: [f64; 2],
+    /// Peak of this cycle.
+    pub peak: f64,
 }
 
 impl LoadHistory {
+    /// Mean and amplitude of the half sine that runs at `t`.
+    fn half_sine(&self, t: f64) -> (f64, f64) {
+        match self.turning {
+            None => (self.mean, self.amplitude),
+            Some(tp) => {
+                let x = t * self.omega / std::f64::consts::TAU;
+                let [p, v] = tp.earlier;
+                let p = if x < tp.cycle as f64 - 1.25 {
+                    p
+                } else {
+                    tp.peak
+                };
+                (0.5 * (v + p), 0.5 * (p - v))
+            }
+        }
+    }
+
     /// The load factor at `t`.
     pub fn factor(&self, t: f64) -> f64 {
-        self.mean + self.amplitude * (self.omega * t).sin()
+        let (mean, amplitude) = self.half_sine(t);
+        mean + amplitude * (self.omega * t).sin()
     }
 
     /// Its rate at `t`, 1/s.
     pub fn rate(&self, t: f64) -> f64 {
-        self.amplitude * self.omega * (self.omega * t).cos()
+        let (_, amplitude) = self.half_sine(t);
+        amplitude * self.omega * (self.omega * t).cos()
     }
 
     /// Time of the peak of cycle `n` (1, 2, ...): a quarter period into it, s.
@@ -209,6 +248,11 @@ impl Dynamics {
             p.u = u;
             p.v = v;
         }
+    }
+
+    /// The turning points of a load history around the next peak.
+    pub fn set_turning(&mut self, turning: Turning) {
+        self.load.turning = Some(turning);
     }
 
     /// The head's displacement along its axis, m (imposed stress or force

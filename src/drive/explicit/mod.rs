@@ -23,10 +23,11 @@ use crate::laws::pairs::{
     mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField,
 };
 use crate::model::boundary::{head_reaction, DofMap};
+use crate::model::schedule::Load;
 use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
 use crate::model::{Model, Peak};
 use crate::solver::quasi_static::QuasiStatic;
-use integrator::{Damping, Dynamics, LoadHistory, MotionState};
+use integrator::{Damping, Dynamics, LoadHistory, MotionState, Turning};
 
 /// Steps between two looks at the interrupt flag inside a cycle.
 const INTERRUPT_CHECK_STEPS: u64 = 1024;
@@ -219,6 +220,21 @@ pub struct ExplicitSaved {
     /// The peak's damage rates `dY/dN` (the Y each contact gained in the
     /// cycle that led to it).
     pub rates: Vec<f64>,
+    /// Under a load history: the load of the cycle that led to the peak.
+    #[serde(default)]
+    pub load: Option<Load>,
+}
+
+/// The turning points around the peak of `cycle`, whose load is `now`,
+/// after a cycle at `earlier` (None: the first cycle, which starts at its
+/// own mean).
+fn turning(cycle: u64, earlier: Option<Load>, now: Load) -> Turning {
+    let peak_valley = |l: Load| [l.scale, l.scale * l.ratio.value()];
+    Turning {
+        cycle,
+        earlier: peak_valley(earlier.unwrap_or(now)),
+        peak: now.scale,
+    }
 }
 
 /// Advances the lattice in time steps, one cycle (peak to peak) at a time.
@@ -229,6 +245,9 @@ pub struct ExplicitStepper {
     load: LoadHistory,
     dynamics: Option<Dynamics>,
     tracker: Option<DamageTracker>,
+    /// Under a load history: the load of the last cycle run and of the
+    /// next one (`set_load`).
+    loads: Option<(Option<Load>, Load)>,
 }
 
 impl ExplicitStepper {
@@ -241,10 +260,20 @@ impl ExplicitStepper {
                 mean: 0.5 * (1.0 + ratio),
                 amplitude: 0.5 * (1.0 - ratio),
                 omega: std::f64::consts::TAU * settings.frequency,
+                turning: None,
             },
             dynamics: None,
             tracker: None,
+            loads: None,
         }
+    }
+
+    /// Runs a load history whose first cycle has `first`: the motion starts
+    /// at that cycle's mean load.
+    pub fn with_history(mut self, first: Load) -> Self {
+        self.loads = Some((None, first));
+        self.load.turning = Some(turning(1, None, first));
+        self
     }
 
     fn parts(&mut self) -> (&mut Dynamics, &mut DamageTracker) {
@@ -302,11 +331,21 @@ impl Stepper for ExplicitStepper {
         saved: ExplicitSaved,
         cycle: u64,
     ) -> Result<Peak, RunError> {
+        if let (Some((earlier, _)), Some(l)) = (self.loads.as_mut(), saved.load) {
+            *earlier = Some(l);
+        }
+        let scale = saved.load.map(|l| l.scale);
         let (dynamics, tracker) = self.parts();
         dynamics.restore(saved.motion);
         *tracker = saved.tracker;
         Ok(if cycle > 0 {
-            tracker.peak(dynamics, saved.response, saved.rates)
+            let mut peak = tracker.peak(dynamics, saved.response, saved.rates);
+            if let Some(s) = scale {
+                // As `advance` left it: measured at the reference load.
+                peak.rescale(1.0 / s);
+                peak.response = saved.response;
+            }
+            peak
         } else {
             reference
         })
@@ -319,11 +358,14 @@ impl Stepper for ExplicitStepper {
         peak: &mut Peak,
         request: &mut StepRequest,
     ) -> Result<Advance, RunError> {
-        let (load, settings) = (self.load, self.settings);
+        let (load, settings, loads) = (self.load, self.settings, self.loads);
         let (control, head) = (self.solver.dofs().control, self.solver.dofs().head.clone());
         let (dynamics, tracker) = self.parts();
         // Step to the next peak; the field of a step is that of its start.
         let cycle = request.cycle + 1;
+        if let Some((earlier, now)) = loads {
+            dynamics.set_turning(turning(cycle, earlier, now));
+        }
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
         let first_step = dynamics.steps;
         let y_start = state.y.clone();
@@ -365,6 +407,11 @@ impl Stepper for ExplicitStepper {
             })
             .collect();
         *peak = tracker.peak(dynamics, response, rates);
+        if let Some((earlier, now)) = self.loads.as_mut() {
+            // Rows are measured at the reference load.
+            *earlier = Some(*now);
+            peak.rescale(1.0 / now.scale);
+        }
         Ok(Advance::Cycles(1))
     }
 
@@ -384,9 +431,18 @@ impl Stepper for ExplicitStepper {
         _model: &Model,
         _state: &DamageState,
         _peak: &mut Peak,
-        _load: crate::model::schedule::Load,
+        load: Load,
     ) -> Result<(), RunError> {
-        Err(RunError::ConstantAmplitudeOnly)
+        // Whole cycles only: the case refuses the half cycles of a counted
+        // history file in this mode.
+        if load.weight != 1.0 {
+            return Err(RunError::WholeCyclesOnly);
+        }
+        let Some((_, next)) = self.loads.as_mut() else {
+            return Err(RunError::WholeCyclesOnly);
+        };
+        *next = load;
+        Ok(())
     }
 
     fn save(&self, peak: &Peak) -> ExplicitSaved {
@@ -399,6 +455,7 @@ impl Stepper for ExplicitStepper {
             tracker: tracker.clone(),
             response: peak.response,
             rates: peak.rates.clone(),
+            load: self.loads.and_then(|(earlier, _)| earlier),
         }
     }
 }
