@@ -110,11 +110,25 @@ fn crack_growth(c: &mut Criterion) {
     g.finish();
 }
 
+fn histories(c: &mut Criterion) {
+    let mut g = c.benchmark_group("load history d=2mm");
+    g.sample_size(10);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/block_programme_plate.toml"
+    );
+    let case = Case::from_file(std::path::Path::new(path)).unwrap();
+    g.bench_function("1000 blocks, 10^6 cycles, jumps", |b| {
+        b.iter(|| simulate(&case))
+    });
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     // No plots: criterion's plotting needs system fonts this project does
     // not assume (it panics without them once a baseline exists).
     config = Criterion::default().without_plots();
-    targets = kernels, runs, crack_growth
+    targets = kernels, runs, crack_growth, histories
 }
 criterion_main!(benches);
