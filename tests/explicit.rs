@@ -637,9 +637,6 @@ fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
     // continuous through the valley between them, and a run resumed from
     // each checkpoint gives the rows of the uninterrupted one.
     use demfat::drive::explicit::integrator::Turning;
-    use demfat::drive::explicit::ExplicitSaved;
-    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
-    use std::sync::atomic::AtomicBool;
     let omega = std::f64::consts::TAU;
     let load = LoadHistory {
         mean: 0.0,
@@ -658,13 +655,27 @@ fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
     assert!((load.factor(1.25) - 0.6).abs() < 1e-12);
     assert!(load.rate(0.75 + 1e-9).abs() < 1e-6);
 
+    let (full, saved) = checkpointed_run(&fast_small_plate(3, &[(1, 1.0), (10, 0.6)]));
+    assert_eq!(full.history.len(), 4);
+    // The second block damages less per cycle than the first.
+    let gain = |k: usize| full.history[k].damage_max - full.history[k - 1].damage_max;
+    assert!(gain(2) < 0.5 * gain(1), "{:?}", full.history);
+    assert_eq!(saved, 2);
+}
+
+/// Runs `case` with a checkpoint after every cycle, resumes from each, and
+/// checks that every resumed run gives the rows of the uninterrupted one;
+/// returns that run and the number of checkpoints.
+fn checkpointed_run(case: &Case) -> (demfat::RunResult, usize) {
+    use demfat::drive::explicit::ExplicitSaved;
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
+    use std::sync::atomic::AtomicBool;
     type Saved = Checkpoint<ExplicitSaved>;
-    let case = fast_small_plate(3, &[(1, 1.0), (10, 0.6)]);
-    let model = Model::from_case(&case).unwrap();
-    let settings = demfat::runner::settings(&case);
+    let model = Model::from_case(case).unwrap();
+    let settings = demfat::runner::settings(case);
     let stop = AtomicBool::new(false);
     let go = |checkpoints: Option<Checkpoints<ExplicitSaved>>, resume: Option<Saved>| {
-        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
+        let mut stepper = demfat::runner::explicit_stepper(case, &model).unwrap();
         run(
             &model,
             &mut stepper,
@@ -689,14 +700,37 @@ fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
         }),
         None,
     );
-    assert_eq!(full.history.len(), 4);
-    // The second block damages less per cycle than the first.
-    let gain = |k: usize| full.history[k].damage_max - full.history[k - 1].damage_max;
-    assert!(gain(2) < 0.5 * gain(1), "{:?}", full.history);
-    assert_eq!(saved.len(), 2);
+    let count = saved.len();
     for cp in saved {
         let at = cp.cycle;
         let resumed = go(None, Some(cp));
         assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
     }
+    (full, count)
+}
+
+#[test]
+fn an_explicit_rest_repeats_the_last_peak_and_adds_no_load_damage() {
+    // A cycle, two rests, a cycle: the rest rows repeat the first peak's
+    // stiffness; the rests add only what the damped ring-down of the motion
+    // gives; the run resumes bit for bit from each cycle, rests included.
+    let (rested, _) = checkpointed_run(&fast_small_plate(4, &[(1, 1.0), (2, 0.0), (1, 1.0)]));
+    let straight = demfat::studies::fixtures::simulate(&fast_small_plate(2, &[(2, 1.0)])).unwrap();
+    let h = &rested.history;
+    assert_eq!(h.len(), 5);
+    assert_eq!(h[2].stiffness_ratio, h[1].stiffness_ratio);
+    assert_eq!(h[3].response, h[1].response);
+    let loaded_gain = straight.history[1].damage_mean;
+    let rest_gain = h[3].damage_mean - h[1].damage_mean;
+    // Measured: 2.8e-6 against 0.246, and 0.3048857 against 0.3048840
+    // after the second loaded cycle.
+    assert!(
+        rest_gain < 1e-4 * loaded_gain,
+        "{rest_gain} against {loaded_gain}"
+    );
+    let (after, without) = (h[4].damage_mean, straight.history[2].damage_mean);
+    assert!(
+        (after / without - 1.0).abs() < 1e-4,
+        "{after} against {without}"
+    );
 }

@@ -419,12 +419,6 @@ impl Case {
                 ))
             } else if explicit && f.paris.is_some() {
                 Some(("crack growth in the explicit mode", "[paris]"))
-            } else if explicit
-                && schedule
-                    .as_ref()
-                    .is_some_and(|s| s.blocks.iter().any(|b| b.amplitude == 0.0))
-            {
-                Some(("rests in the explicit mode", "the rest blocks"))
             } else if substeps.mode == WithinCycle::Resolved {
                 Some(("resolved cycles", "solver.within_cycle = \"resolved\""))
             } else {

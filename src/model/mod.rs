@@ -55,7 +55,7 @@ pub struct Model {
 }
 
 /// The solved peak of one cycle.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Peak {
     /// Full displacement vector at the peak (3 DOF per particle), m and rad.
     pub u: Vec<f64>,

@@ -223,6 +223,9 @@ pub struct ExplicitSaved {
     /// Under a load history: the load of the cycle that led to the peak.
     #[serde(default)]
     pub load: Option<Load>,
+    /// After a rest cycle: the last loaded peak, which the rows repeat.
+    #[serde(default)]
+    pub held: Option<Peak>,
 }
 
 /// The turning points around the peak of `cycle`, whose load is `now`,
@@ -338,7 +341,9 @@ impl Stepper for ExplicitStepper {
         let (dynamics, tracker) = self.parts();
         dynamics.restore(saved.motion);
         *tracker = saved.tracker;
-        Ok(if cycle > 0 {
+        Ok(if let Some(held) = saved.held {
+            held
+        } else if cycle > 0 {
             let mut peak = tracker.peak(dynamics, saved.response, saved.rates);
             if let Some(s) = scale {
                 // As `advance` left it: measured at the reference load.
@@ -406,11 +411,20 @@ impl Stepper for ExplicitStepper {
                 }
             })
             .collect();
-        *peak = tracker.peak(dynamics, response, rates);
-        if let Some((earlier, now)) = self.loads.as_mut() {
-            // Rows are measured at the reference load.
-            *earlier = Some(*now);
-            peak.rescale(1.0 / now.scale);
+        let mut next = tracker.peak(dynamics, response, rates);
+        match self.loads.as_mut() {
+            None => *peak = next,
+            Some((earlier, now)) => {
+                // Rows are measured at the reference load; a rest keeps the
+                // last loaded peak (with the rest's own rates).
+                *earlier = Some(*now);
+                if now.scale > 0.0 {
+                    next.rescale(1.0 / now.scale);
+                    *peak = next;
+                } else {
+                    peak.rates = next.rates;
+                }
+            }
         }
         Ok(Advance::Cycles(1))
     }
@@ -456,6 +470,11 @@ impl Stepper for ExplicitStepper {
             response: peak.response,
             rates: peak.rates.clone(),
             load: self.loads.and_then(|(earlier, _)| earlier),
+            held: self
+                .loads
+                .and_then(|(earlier, _)| earlier)
+                .filter(|l| l.scale == 0.0)
+                .map(|_| peak.clone()),
         }
     }
 }
