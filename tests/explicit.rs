@@ -734,3 +734,33 @@ fn an_explicit_rest_repeats_the_last_peak_and_adds_no_load_damage() {
         "{after} against {without}"
     );
 }
+
+#[test]
+fn explicit_crack_growth_in_one_constant_block_is_the_constant_amplitude_run() {
+    // The cracked plate to cycle 74 (ruptures from cycle 69): the peaks of
+    // a block at the reference are the plain run's, and the Paris clock
+    // counts cycles, so the rows and ruptures repeat bit for bit.
+    use demfat::studies::fixtures::simulate;
+    let mut plain = bundled("explicit_cracked_plate.toml");
+    plain.stop.max_cycles = 74;
+    let mut block = plain.clone();
+    block.loading.schedule = Some(demfat::model::schedule::Schedule {
+        blocks: vec![demfat::model::schedule::Block {
+            cycles: 1000,
+            amplitude: plain.loading.amplitude,
+            ratio: plain.loading.ratio,
+            weight: 1.0,
+            life: None,
+        }],
+        repeat: Some(1),
+        reference: plain.loading.amplitude,
+    });
+    let (a, b) = (simulate(&plain).unwrap(), simulate(&block).unwrap());
+    assert!(a.ruptures.len() >= 2, "{:?}", a.ruptures);
+    assert_eq!(a.ruptures, b.ruptures);
+    for (x, y) in a.history.iter().zip(&b.history) {
+        let mut y = y.clone();
+        y.block = None;
+        assert_eq!(*x, y);
+    }
+}

@@ -330,3 +330,39 @@ fn an_interrupted_history_resumes_to_the_same_files() {
     assert!(whole.lines().next().unwrap().contains(",block,"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn resolved_cycles_run_blocks_as_the_constant_amplitude_runs() {
+    // Cycles in load steps (the first ones damage fast): one block at the
+    // reference is the plain run bit for bit; a block at 0.8 × the
+    // reference is the plain run at 0.8 × the amplitude to rounding.
+    let mut case = strain_plate();
+    case.solver.jump = None;
+    case.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
+    case.stop.max_cycles = 5;
+    let plain = simulate(&case).unwrap();
+    let one = simulate(&with_blocks(&case, &[(100, case.loading.amplitude)])).unwrap();
+    assert!(
+        plain.history.last().unwrap().substeps > 5,
+        "{:?}",
+        plain.history
+    );
+    for (a, b) in plain.history.iter().zip(&one.history) {
+        let mut b = b.clone();
+        b.block = None;
+        assert_eq!(*a, b);
+    }
+    let mut quiet = case.clone();
+    quiet.loading.amplitude *= 0.8;
+    let quiet = simulate(&quiet).unwrap();
+    let scaled = simulate(&with_blocks(&case, &[(100, 0.8 * case.loading.amplitude)])).unwrap();
+    assert_eq!(quiet.history.len(), scaled.history.len());
+    for (a, b) in quiet.history.iter().zip(&scaled.history).skip(1) {
+        assert_eq!(a.substeps, b.substeps);
+        assert!(
+            (a.damage_max / b.damage_max - 1.0).abs() < 1e-9,
+            "{a:?} against {b:?}"
+        );
+        assert!((a.stiffness_ratio / b.stiffness_ratio - 1.0).abs() < 1e-9);
+    }
+}

@@ -417,10 +417,6 @@ impl Case {
                     "the explicit mode for a counted file (its half cycles)",
                     "solver.kind = \"explicit\"",
                 ))
-            } else if explicit && f.paris.is_some() {
-                Some(("crack growth in the explicit mode", "[paris]"))
-            } else if substeps.mode == WithinCycle::Resolved {
-                Some(("resolved cycles", "solver.within_cycle = \"resolved\""))
             } else {
                 None
             };

@@ -183,11 +183,15 @@ impl QuasiStaticStepper {
             let end = self.evaluate(model, &next)?;
             return Ok(Some((next, end)));
         }
-        let r = model.ratio.value();
+        // The cycle's load: the reference strains times `scale`, its ratio,
+        // and its weight (a half cycle of a counted history adds half).
+        let (scale, r, weight) = self.load.map_or((1.0, model.ratio.value(), 1.0), |l| {
+            (l.scale, l.ratio.value(), l.weight)
+        });
         // The compressive half (R < 0) at the start-of-cycle damage.
         if r < 0.0 {
             for c in (0..next.y.len()).filter(|&c| intact(c)) {
-                let y = next.y[c] + l2r.rise(0.0, -r * peak.strains.minus[c]);
+                let y = next.y[c] + weight * l2r.rise(0.0, -r * scale * peak.strains.minus[c]);
                 next.set_y(l2r, c, y);
             }
         }
@@ -200,7 +204,7 @@ impl QuasiStaticStepper {
             .strains
             .plus
             .iter()
-            .map(|e| l2r.strain_power(lo * e))
+            .map(|e| l2r.strain_power(lo * scale * e))
             .collect();
         let (mut x, mut h) = (lo.powf(p), (1.0 - lo.powf(p)) / steps as f64);
         let mut solved: Option<Peak> = None;
@@ -228,10 +232,10 @@ impl QuasiStaticStepper {
                 if next.broken[c] || next.damage[c] >= 1.0 || !model.specimen.damages(c) {
                     continue;
                 }
-                let e = l2r.strain_power(lambda * plus[c]);
+                let e = l2r.strain_power(lambda * scale * plus[c]);
                 if e > previous[c] {
                     let before = next.damage[c];
-                    let y = next.y[c] + l2r.rise_of_powers(previous[c], e);
+                    let y = next.y[c] + weight * l2r.rise_of_powers(previous[c], e);
                     next.set_y(l2r, c, y);
                     if !reset[c] {
                         largest = largest.max(next.damage[c] - before);
@@ -259,10 +263,10 @@ impl QuasiStaticStepper {
                 if raised.broken[c] || raised.damage[c] >= 1.0 || !model.specimen.damages(c) {
                     continue;
                 }
-                let e = l2r.strain_power(end.strains.plus[c]);
+                let e = l2r.strain_power(scale * end.strains.plus[c]);
                 if e > previous[c] {
                     let before = raised.damage[c];
-                    let y = raised.y[c] + l2r.rise_of_powers(previous[c], e);
+                    let y = raised.y[c] + weight * l2r.rise_of_powers(previous[c], e);
                     raised.set_y(l2r, c, y);
                     if !reset[c] {
                         largest = largest.max(raised.damage[c] - before);
