@@ -123,6 +123,26 @@ pub fn timoshenko_four_point(
     bending + shear
 }
 
+/// The four-point bending response of AASHTO T 321 / EN 12697-24 annex D
+/// from a total load `p` (N) and the midspan deflection relative to the
+/// supports `delta` (m), loads at `a` from the supports of span `span`,
+/// section `b × h` (m): the extreme fibre's stress `σ_t = 3 a P / (b h²)`
+/// (T 321's `0.357 P / (b h²)` for a = 0.119 m), strain
+/// `ε_t = 12 δ h / (3L² - 4a²)` and the flexural stiffness `S = σ_t / ε_t`
+/// (Pa, -, Pa). Bending only: the shear deflection is left out.
+pub fn four_point_flexural(
+    p: f64,
+    delta: f64,
+    span: f64,
+    a: f64,
+    b: f64,
+    h: f64,
+) -> (f64, f64, f64) {
+    let stress = 3.0 * a * p / (b * h * h);
+    let strain = 12.0 * delta * h / (3.0 * span * span - 4.0 * a * a);
+    (stress, strain, stress / strain)
+}
+
 /// The stress across the loaded diameter at the centre of a disc of
 /// diameter `diameter` and thickness `t` (m) under a total load `p` (N)
 /// spread over strips of half-width `half_width` (m) at both ends of the
@@ -147,6 +167,18 @@ pub fn astm_e399_seb(p: f64, span: f64, b: f64, w: f64, a: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn t321_response_by_hand() {
+        // P = 643.8 N, δ = 0.1675 mm, L = 357 mm, a = 119 mm, b = 63 mm,
+        // h = 50 mm: σ_t = 0.357·643.8/(0.063·0.0025) = 1.45928 MPa,
+        // ε_t = 12·0.1675e-3·0.05/(3·0.127449 - 4·0.014161) = 1.005e-4/0.325703
+        // = 3.08563e-4, S = 4.7293 GPa.
+        let (s, e, k) = super::four_point_flexural(643.8, 0.1675e-3, 0.357, 0.119, 0.063, 0.05);
+        approx::assert_relative_eq!(s, 1.45928e6, max_relative = 1e-5);
+        approx::assert_relative_eq!(e, 3.08563e-4, max_relative = 1e-5);
+        approx::assert_relative_eq!(k, 4.7293e9, max_relative = 1e-4);
+    }
+
     #[test]
     fn e399_seb_by_hand() {
         // x = 0.5: f = 3·0.70711·(1.99 - 0.25·(2.15 - 1.965 + 0.675))

@@ -293,3 +293,41 @@ fn the_four_point_beam_nucleates_at_the_bottom_fibre_between_the_loads() {
         first.x
     );
 }
+
+#[test]
+fn the_t321_stiffness_of_the_elastic_beam_is_e_without_the_shear_deflection() {
+    // Cycle 0 of the bundled beam: T 321's S leaves out the shear
+    // deflection, so S = E δ_bending / δ_Timoshenko up to the lattice's
+    // deflection error (0.9966 of Timoshenko at this depth), within 1 %.
+    use demfat::studies::flexural::{failure_point, flexural_stiffness, Beam};
+    let case = four_point_beam();
+    let (_, result) = specimens::elastic(&case);
+    let beam = Beam {
+        span: 0.357,
+        a: 0.119,
+        width: 0.063,
+        height: 0.050,
+    };
+    let names = [
+        "deflection_mid_m",
+        "deflection_left_m",
+        "deflection_right_m",
+    ];
+    let s = flexural_stiffness(&case, &result.history, beam, names).unwrap();
+    let young = case.material.young;
+    let nu = case.material.poisson;
+    let p = 1.0;
+    let bending = demfat::theory::timoshenko_four_point(p, 0.357, 0.119, young, nu, 0.063, 0.05)
+        - p * 0.119 / (2.0 * (5.0 / 6.0) * young / (2.0 * (1.0 + nu)) * 0.063 * 0.05);
+    let full = demfat::theory::timoshenko_four_point(p, 0.357, 0.119, young, nu, 0.063, 0.05);
+    let expected = young * bending / full;
+    assert!(
+        (s[0].1 / expected - 1.0).abs() < 0.01,
+        "S = {} against {expected}",
+        s[0].1
+    );
+    assert!(failure_point(&s).is_some());
+    // A probe the case lacks is named.
+    let err = flexural_stiffness(&case, &result.history, beam, ["mid", names[1], names[2]]);
+    assert_eq!(err.unwrap_err(), "the case has no probe named \"mid\"");
+}
