@@ -331,3 +331,97 @@ fn the_t321_stiffness_of_the_elastic_beam_is_e_without_the_shear_deflection() {
     let err = flexural_stiffness(&case, &result.history, beam, ["mid", names[1], names[2]]);
     assert_eq!(err.unwrap_err(), "the case has no probe named \"mid\"");
 }
+
+/// A 60 × 60 mm square at d = 2 mm pulled along y through a rigid head,
+/// with a cut of 16 mm at 60° through its centre (`cuts`: the TOML of its
+/// cuts) and the article's Paris law.
+fn inclined_cut_square(cuts: &str) -> Case {
+    let text = r#"[geometry]
+shape = "polygon"
+outline = [[0.0, 0.0], [0.060, 0.0], [0.060, 0.060], [0.0, 0.060]]
+diameter = 0.002
+thickness = 0.002
+
+CUTS
+[material]
+young = 30e9
+poisson = 0.3333333333333333
+
+[damage]
+alpha = -2.25
+beta = 4.0
+c = 5e16
+
+[paris]
+c = 3e-10
+m = 1.03
+
+[loading]
+control = "force"
+amplitude = 250.0
+ratio = -1.0
+frequency = 25.0
+
+[[support]]
+region = [[0.0, 0.0], [0.060, 0.0015]]
+fix = "y"
+
+[[support]]
+region = [[0.029, 0.0], [0.031, 0.0015]]
+fix = "x"
+
+[[load]]
+region = [[0.0, 0.0585], [0.060, 0.060]]
+direction = [0.0, 1.0]
+
+[solver]
+kind = "quasistatic"
+jump = true
+
+[stop]
+max_cycles = 400
+crack_length = 0.006
+"#
+    .replace("CUTS", cuts);
+    Case::from_toml(&text).unwrap()
+}
+
+const INCLINED_CUT: &str = "[[geometry.cut]]\nfrom = [0.026, 0.023072]\nto = [0.034, 0.036928]\n";
+
+#[test]
+fn a_crack_from_an_inclined_cut_grows_from_both_tips_across_the_load() {
+    // Mode I under tension along y: each tip's crack turns onto a
+    // horizontal row and runs outwards.
+    let case = inclined_cut_square(INCLINED_CUT);
+    let model = Model::from_case(&case).unwrap();
+    // A cut at 60° runs on one row family.
+    assert_eq!(model.crack_normals.len(), 1);
+    let result = simulate(&case).unwrap();
+    let d = 0.002;
+    let tips = [[0.026, 0.023072], [0.034, 0.036928]];
+    let near = |e: &demfat::fracture::growth::Rupture, t: [f64; 2]| {
+        ((e.x - t[0]).powi(2) + (e.y - t[1]).powi(2)).sqrt() < 2.0 * d
+    };
+    let r = &result.ruptures;
+    assert!(r.len() >= 8, "{r:?}");
+    for tip in tips {
+        let first = r
+            .iter()
+            .find(|e| near(e, tip))
+            .unwrap_or_else(|| panic!("no rupture at {tip:?}: {r:?}"));
+        let branch: Vec<_> = r
+            .iter()
+            .filter(|e| (e.y - first.y).abs() < 0.25 * d)
+            .collect();
+        assert!(branch.len() >= 3, "{branch:?}");
+        let outwards = if tip[0] < 0.03 { -1.0 } else { 1.0 };
+        for w in branch.windows(2) {
+            assert!(outwards * (w[1].x - w[0].x) > 0.0, "{branch:?}");
+        }
+    }
+    // A second cut across the first: a tip may run on the families of both.
+    let two = inclined_cut_square(&format!(
+        "{INCLINED_CUT}[[geometry.cut]]\nfrom = [0.010, 0.045]\nto = [0.016, 0.045]\n"
+    ));
+    assert_eq!(Model::from_case(&two).unwrap().crack_normals.len(), 2);
+}

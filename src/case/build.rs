@@ -39,12 +39,25 @@ impl Model {
             law,
             l2r: case.damage,
             ratio: case.loading.ratio,
-            crack_normals: match case.specimen.cuts.first() {
-                Some(cut) => {
-                    crack_normals((cut.to[1] - cut.from[1]).atan2(cut.to[0] - cut.from[0]))
+            // The families every cut runs on (cuts in several directions:
+            // their union).
+            crack_normals: if case.specimen.cuts.is_empty() {
+                if case.specimen.is_plate() {
+                    vec![std::f64::consts::FRAC_PI_2]
+                } else {
+                    ROW_NORMALS.to_vec()
                 }
-                None if case.specimen.is_plate() => vec![std::f64::consts::FRAC_PI_2],
-                None => ROW_NORMALS.to_vec(),
+            } else {
+                let mut normals: Vec<f64> = Vec::new();
+                for cut in &case.specimen.cuts {
+                    let along = (cut.to[1] - cut.from[1]).atan2(cut.to[0] - cut.from[0]);
+                    for n in crack_normals(along) {
+                        if !normals.contains(&n) {
+                            normals.push(n);
+                        }
+                    }
+                }
+                normals
             },
             nucleation: case.paris.is_some()
                 && case.geometry.crack_half_length.is_none()
