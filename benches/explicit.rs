@@ -47,7 +47,7 @@ fn steps(c: &mut Criterion) {
             damping,
             dt,
         );
-        let mut tracker = DamageTracker::new(&state);
+        let mut tracker = DamageTracker::new(&model, &state);
         g.bench_function(format!("{threads} thread(s), damage every step"), |b| {
             b.iter(|| {
                 pool.install(|| {
@@ -65,7 +65,7 @@ fn steps(c: &mut Criterion) {
         for c in 0..damaged.y.len() {
             damaged.set_y(&model.l2r, c, model.l2r.y_of_damage(0.25));
         }
-        let mut mid = DamageTracker::new(&damaged);
+        let mut mid = DamageTracker::new(&model, &damaged);
         g.bench_function(
             format!("{threads} thread(s), damage every step, D = 0.25"),
             |b| {

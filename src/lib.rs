@@ -42,6 +42,7 @@ pub mod fracture;
 pub mod io;
 pub mod lattice;
 pub mod laws;
+pub mod mesostructure;
 pub mod model;
 pub mod runner;
 pub mod solver;

@@ -193,7 +193,15 @@ pub const DEFAULT_DAMPING_RATIO: f64 = 0.05;
 /// The explicit settings of a case: the time step (checked against the
 /// stable limit, 0.8 of it by default), damping and density.
 pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings, Failure> {
-    let limit = explicit::critical_step(model, case.density);
+    // A Young's-modulus field stiffens some contacts: the stable step of
+    // the homogeneous lattice over the square root of the largest factor
+    // (K ≤ f_max K0, so ω_max ≤ sqrt(f_max) ω_max,0).
+    let stiffest = model
+        .factors
+        .young
+        .as_ref()
+        .map_or(1.0, |f| f.iter().copied().fold(1.0, f64::max));
+    let limit = explicit::critical_step(model, case.density) / stiffest.sqrt();
     let dt = match case.solver.time_step {
         Some(dt) if dt > limit => {
             return Err(Failure::Input(format!(

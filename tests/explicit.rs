@@ -372,7 +372,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
         dt,
     );
     let (mut full_state, mut lean_state) = (state.clone(), state.clone());
-    let mut full = demfat::drive::explicit::DamageTracker::new(&state);
+    let mut full = demfat::drive::explicit::DamageTracker::new(&model, &state);
     let mut lean = full.clone();
     let factors = full.factors().to_vec();
     d.field

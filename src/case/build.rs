@@ -28,6 +28,11 @@ impl Model {
         let law = ContactLaw {
             springs: Springs::from_elastic(case.material, thickness),
         };
+        let factors = case
+            .mesostructure
+            .as_ref()
+            .map(|m| crate::mesostructure::ContactFactors::new(&lattice, m))
+            .unwrap_or_default();
         Ok(Self {
             pair_geometry: PairGeometry::new(&lattice),
             crack: CrackLine::centre(&lattice, case.geometry.width),
@@ -62,6 +67,7 @@ impl Model {
             nucleation: case.paris.is_some()
                 && case.geometry.crack_half_length.is_none()
                 && case.specimen.cuts.is_empty(),
+            factors,
             specimen,
         })
     }

@@ -10,6 +10,7 @@
 
 mod build;
 mod loading;
+mod mesostructure;
 mod messages;
 pub mod on_lattice;
 pub mod raw;
@@ -154,6 +155,9 @@ pub struct Case {
     /// The specimen: outline, cuts, supports, loading head, probes.
     #[serde(skip_serializing_if = "Specimen::is_default")]
     pub specimen: Specimen,
+    /// Random fields of the contact parameters (None: homogeneous).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesostructure: Option<crate::mesostructure::Mesostructure>,
 }
 
 /// Default cycles between checkpoints.
@@ -476,6 +480,10 @@ impl Case {
                 checkpoint_seconds,
             },
             specimen,
+            mesostructure: mesostructure::mesostructure(
+                f.mesostructure.as_ref(),
+                f.paris.is_some(),
+            )?,
         })
     }
 }

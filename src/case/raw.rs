@@ -233,4 +233,23 @@ pub struct CaseFile {
     pub load: Option<Vec<Load>>,
     pub probe: Option<Vec<Probe>>,
     pub elastic_region: Option<Vec<ElasticRegion>>,
+    pub mesostructure: Option<Mesostructure>,
+}
+
+/// `[mesostructure]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mesostructure {
+    pub seed: Option<i64>,
+    pub field: Option<Vec<Field>>,
+}
+
+/// `[[mesostructure.field]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Field {
+    pub parameter: String,
+    pub distribution: String,
+    pub cov: f64,
+    pub correlation_length: Option<f64>,
 }

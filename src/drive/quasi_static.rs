@@ -39,7 +39,7 @@ pub fn solve_peak(
     solver: &mut QuasiStatic,
     state: &DamageState,
 ) -> Result<Peak, SolveError> {
-    solve_peak_with(model, solver, state, &state.stiffness_factors())
+    solve_peak_with(model, solver, state, &model.stiffness_factors(state))
 }
 
 /// [`solve_peak`] with the contacts' stiffness factors given (inside a
@@ -63,17 +63,17 @@ fn solve_peak_with(
 pub const ACTIVE: f64 = 0.25;
 
 /// The stiffness factors of the load steps of a resolved cycle that started
-/// at `start`: those of `state` for the contacts whose factor moved by more
+/// at `start`: those `now` for the contacts whose factor moved by more
 /// than `threshold` (the few damaging fast, reset or broken in the cycle),
 /// the start-of-cycle ones for the others. The solver then corrects its
 /// factorisation for the few only (an exact low-rank update, a fraction of
 /// a refactorisation), and the others' ε̄ differ from a full solve's by
 /// the effect of a stiffness change below `threshold`. The cycle's end
 /// state is solved in full.
-pub fn within_factors(start: &[f64], state: &DamageState, threshold: f64) -> Vec<f64> {
+pub fn within_factors(start: &[f64], now: &[f64], threshold: f64) -> Vec<f64> {
     start
         .iter()
-        .zip(state.stiffness_factors())
+        .zip(now.iter().copied())
         .map(|(&s0, s)| if (s - s0).abs() > threshold { s } else { s0 })
         .collect()
 }
@@ -174,7 +174,7 @@ impl QuasiStaticStepper {
             ),
         };
         let mut next = state.clone();
-        let start = state.stiffness_factors();
+        let start = model.stiffness_factors(state);
         if steps == 1 {
             // The damage held at its start-of-cycle value.
             for c in 0..next.y.len() {
@@ -191,7 +191,10 @@ impl QuasiStaticStepper {
         // The compressive half (R < 0) at the start-of-cycle damage.
         if r < 0.0 {
             for c in (0..next.y.len()).filter(|&c| intact(c)) {
-                let y = next.y[c] + weight * l2r.rise(0.0, -r * scale * peak.strains.minus[c]);
+                let y = next.y[c]
+                    + weight
+                        * model.damage_factor(c)
+                        * l2r.rise(0.0, -r * scale * peak.strains.minus[c]);
                 next.set_y(l2r, c, y);
             }
         }
@@ -235,7 +238,8 @@ impl QuasiStaticStepper {
                 let e = l2r.strain_power(lambda * scale * plus[c]);
                 if e > previous[c] {
                     let before = next.damage[c];
-                    let y = next.y[c] + weight * l2r.rise_of_powers(previous[c], e);
+                    let y = next.y[c]
+                        + weight * model.damage_factor(c) * l2r.rise_of_powers(previous[c], e);
                     next.set_y(l2r, c, y);
                     if !reset[c] {
                         largest = largest.max(next.damage[c] - before);
@@ -266,7 +270,8 @@ impl QuasiStaticStepper {
                 let e = l2r.strain_power(scale * end.strains.plus[c]);
                 if e > previous[c] {
                     let before = raised.damage[c];
-                    let y = raised.y[c] + weight * l2r.rise_of_powers(previous[c], e);
+                    let y = raised.y[c]
+                        + weight * model.damage_factor(c) * l2r.rise_of_powers(previous[c], e);
                     raised.set_y(l2r, c, y);
                     if !reset[c] {
                         largest = largest.max(raised.damage[c] - before);
@@ -340,7 +345,11 @@ impl QuasiStaticStepper {
         state: &DamageState,
         start: &[f64],
     ) -> Result<Peak, SolveError> {
-        let factors = within_factors(start, state, self.substeps.tolerance * ACTIVE);
+        let factors = within_factors(
+            start,
+            &model.stiffness_factors(state),
+            self.substeps.tolerance * ACTIVE,
+        );
         self.evaluate_with(model, state, &factors)
     }
 
@@ -348,7 +357,7 @@ impl QuasiStaticStepper {
     /// singular), the solver gets ground springs of [`GROUND_SPRING`]` · kn`
     /// on every particle from then on and the solve is repeated once.
     pub fn evaluate(&mut self, model: &Model, state: &DamageState) -> Result<Peak, SolveError> {
-        self.evaluate_with(model, state, &state.stiffness_factors())
+        self.evaluate_with(model, state, &model.stiffness_factors(state))
     }
 
     /// [`Self::evaluate`] with the stiffness factors given.
@@ -587,7 +596,7 @@ mod tests {
         let mut state = DamageState::undamaged(4);
         state.damage = vec![0.004, 0.2, 0.5, 0.2];
         state.broken[3] = true;
-        let f = within_factors(&start, &state, 0.005);
+        let f = within_factors(&start, &state.stiffness_factors(), 0.005);
         assert_eq!(f, vec![1.0, 0.8, 0.5, 0.0]);
     }
 }

@@ -25,6 +25,7 @@ use crate::laws::contact::ContactField;
 use crate::laws::damage::L2r;
 use crate::laws::pairs::{contact_stress, PairField};
 use crate::laws::paris::{range_fraction, Paris};
+use crate::mesostructure::Parameter;
 use crate::model::schedule::Load;
 use crate::model::state::DamageState;
 use crate::model::Model;
@@ -272,7 +273,8 @@ impl Growth {
                 // At the reference load, then for the running one.
                 let delta_g = self.energy[k] / (model.thickness * da);
                 let delta_k = (model.elastic.young * delta_g).sqrt();
-                let dadn = self.paris.c * delta_k.powf(self.paris.m);
+                let c_here = self.paris.c * model.factors.of(Parameter::ParisC, k);
+                let dadn = c_here * delta_k.powf(self.paris.m);
                 let n_c = (at - self.since[k]).max(0.0);
                 let k_max = delta_k / range_fraction(model.ratio);
                 let (range, peak) =
@@ -285,7 +287,7 @@ impl Growth {
                 if above_threshold && dadn * n_c >= da {
                     breaks = true;
                     let m = l.midpoint(c);
-                    let dadn_now = self.paris.c * delta_k_now.powf(self.paris.m);
+                    let dadn_now = c_here * delta_k_now.powf(self.paris.m);
                     broke.push((c, m, range * range * delta_g, delta_k_now, dadn_now));
                 }
             }

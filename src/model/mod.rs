@@ -44,10 +44,13 @@ pub struct Model {
     /// The specimen's supports, loading head, cut contacts and probes.
     pub specimen: specimen::OnLattice,
     /// Normals (rad from x) of the row families the crack runs on (SPEC
-    /// §5's ψ): the horizontal rows of the centre crack, those of the first
-    /// cut's direction, all three for a crack that starts in intact
+    /// §5's ψ): the horizontal rows of the centre crack, those of the
+    /// cuts' directions, all three for a crack that starts in intact
     /// material.
     pub crack_normals: Vec<f64>,
+    /// Per-contact factors of the mesostructure's random fields (all 1
+    /// without `[mesostructure]`).
+    pub factors: crate::mesostructure::ContactFactors,
     /// Cracks may nucleate in intact material (SPEC §5's option): a tip
     /// needs no broken neighbour. On for a case with `[paris]` that starts
     /// with no broken contact (no centre crack, no cut).
@@ -101,6 +104,21 @@ impl Peak {
 }
 
 impl Model {
+    /// The stiffness factor of every contact: `1 - D` (at least the
+    /// residual; 0 when broken) times its Young's-modulus factor.
+    pub fn stiffness_factors(&self, state: &DamageState) -> Vec<f64> {
+        let mut f = state.stiffness_factors();
+        if let Some(young) = &self.factors.young {
+            f.iter_mut().zip(young).for_each(|(f, y)| *f *= y);
+        }
+        f
+    }
+
+    /// The damage law's C factor of contact `c` (1 without a field).
+    pub fn damage_factor(&self, c: usize) -> f64 {
+        self.factors.of(crate::mesostructure::Parameter::DamageC, c)
+    }
+
     /// The undamaged state, with the contacts across the initial crack broken.
     pub fn initial_state(&self) -> DamageState {
         let mut state = DamageState::undamaged(self.lattice.contacts.len());
@@ -191,12 +209,16 @@ impl Model {
                 if state.broken[c] || state.damage[c] >= 1.0 || !self.specimen.damages(c) {
                     return 0.0;
                 }
-                match load {
+                let rate = match load {
                     None => self.l2r.cycle_increment(*p, *m, self.ratio),
                     Some(l) if l.scale == 0.0 => 0.0,
                     Some(l) => {
                         l.weight * self.l2r.cycle_increment(l.scale * p, l.scale * m, l.ratio)
                     }
+                };
+                match &self.factors.damage_c {
+                    None => rate,
+                    Some(f) => f[c] * rate,
                 }
             })
             .collect()

@@ -82,10 +82,10 @@ pub fn calibrate(case: &Case) -> Result<Vec<KcalRow>, KcalError> {
             else {
                 break;
             };
-            let before = solver.solve(l, &model.law, &state.stiffness_factors())?[platen];
+            let before = solver.solve(l, &model.law, &model.stiffness_factors(&state))?[platen];
             let mut extended = state.clone();
             extended.broken[tip.idx()] = true;
-            let after = solver.solve(l, &model.law, &extended.stiffness_factors())?[platen];
+            let after = solver.solve(l, &model.law, &model.stiffness_factors(&extended))?[platen];
             let g = 0.5 * force * (after - before) / (model.thickness * da);
             rows.push(KcalRow {
                 a,
@@ -238,12 +238,12 @@ pub fn calibrate_cut(case: &Case) -> Result<Vec<CutKcalRow>, KcalError> {
     let mut a = len0;
     let mut u = {
         let s = state_at(a);
-        let x = solver.solve(l, &model.law, &s.stiffness_factors())?;
+        let x = solver.solve(l, &model.law, &model.stiffness_factors(&s))?;
         dofs.head_displacement(&x)
     };
     while a + h <= a_max + 1e-12 {
         let s = state_at(a + h);
-        let x = solver.solve(l, &model.law, &s.stiffness_factors())?;
+        let x = solver.solve(l, &model.law, &model.stiffness_factors(&s))?;
         let next = dofs.head_displacement(&x);
         let g = 0.5 * force * (next - u) / (model.thickness * h);
         let at = a + 0.5 * h;

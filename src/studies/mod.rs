@@ -7,5 +7,6 @@ pub mod fixtures;
 pub mod flexural;
 pub mod kcal;
 pub mod miner;
+pub mod scatter;
 pub mod sweep;
 pub mod validate;

@@ -14,6 +14,9 @@ use crate::case::Case;
 use crate::io::plot::chart::{Chart, Legend, Mark, Series};
 use crate::runner::{run_case, Failure, RunOptions, DEFAULT_LIFE_RATIO};
 
+/// Most values one range `A..B` of `--vary` may stand for.
+pub const MAX_RANGE: i64 = 100_000;
+
 /// One `--vary KEY=V1,V2,...`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Vary {
@@ -24,17 +27,39 @@ pub struct Vary {
 }
 
 impl Vary {
-    /// Parses `KEY=V1,V2,...`.
+    /// Parses `KEY=V1,V2,...`; a value `A..B` (integers) stands for every
+    /// integer from A to B, both included (`mesostructure.seed=1..200`).
     pub fn parse(text: &str) -> Result<Self, String> {
         let (key, values) = text
             .split_once('=')
             .ok_or_else(|| format!("--vary '{text}': expected KEY=V1,V2,..."))?;
         let key = key.trim().to_string();
-        let values: Vec<String> = values
-            .split(',')
-            .map(|v| v.trim().to_string())
-            .filter(|v| !v.is_empty())
-            .collect();
+        let mut expanded = Vec::new();
+        for v in values.split(',').map(str::trim).filter(|v| !v.is_empty()) {
+            match v.split_once("..") {
+                Some((a, b)) => {
+                    let bad = || {
+                        format!(
+                            "--vary '{text}': '{v}' is not a range A..B of integers with A <= B"
+                        )
+                    };
+                    let (a, b): (i64, i64) = (
+                        a.trim().parse().map_err(|_| bad())?,
+                        b.trim().parse().map_err(|_| bad())?,
+                    );
+                    if a > b || b - a >= MAX_RANGE {
+                        return Err(if a > b {
+                            bad()
+                        } else {
+                            format!("--vary '{text}': '{v}' holds more than {MAX_RANGE} values")
+                        });
+                    }
+                    expanded.extend((a..=b).map(|k| k.to_string()));
+                }
+                None => expanded.push(v.to_string()),
+            }
+        }
+        let values = expanded;
         if key.is_empty() || values.is_empty() {
             return Err(format!("--vary '{text}': expected KEY=V1,V2,..."));
         }
@@ -192,6 +217,13 @@ pub fn run(
             .collect()
     });
     write_csv(&dir.join("sweep.csv"), members, vary, &outcomes)?;
+    if vary
+        .iter()
+        .any(|v| v.key == crate::studies::scatter::SEED_KEY)
+    {
+        let groups = crate::studies::scatter::lives(members, vary, &outcomes);
+        crate::studies::scatter::write_lives(&dir.join("lives.csv"), vary, &groups)?;
+    }
     if is_amplitude_sweep(vary) {
         write_sn(dir, members, &outcomes)?;
     }

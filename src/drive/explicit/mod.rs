@@ -80,12 +80,12 @@ pub struct DamageTracker {
 impl DamageTracker {
     /// For `state`, with no strain history yet (the first
     /// [`Self::update`] with `grow = false` sets it).
-    pub fn new(state: &DamageState) -> Self {
+    pub fn new(model: &Model, state: &DamageState) -> Self {
         Self {
             pairs: PairField::default(),
             strains: ContactStrains::default(),
             previous: vec![0.0; state.y.len()],
-            factors: state.stiffness_factors(),
+            factors: model.stiffness_factors(state),
             anchors: vec![Anchor::default(); state.y.len()],
             pair_plus: Vec::new(),
         }
@@ -160,8 +160,8 @@ impl DamageTracker {
     }
 
     /// After ruptures and resets: the new factors at once.
-    fn refresh_factors(&mut self, state: &DamageState) {
-        self.factors = state.stiffness_factors();
+    fn refresh_factors(&mut self, model: &Model, state: &DamageState) {
+        self.factors = model.stiffness_factors(state);
     }
 }
 
@@ -195,14 +195,21 @@ fn grow_damage(
         .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
             let e = l2r.strain_power(plus(c));
             if grow && !*broken && *d < 1.0 && e > *prev && model.specimen.damages(c) {
-                *y += l2r.rise_of_powers(*prev, e);
+                *y += match &model.factors.damage_c {
+                    None => l2r.rise_of_powers(*prev, e),
+                    Some(f) => f[c] * l2r.rise_of_powers(*prev, e),
+                };
                 *d = anchor.damage_at(&near, l2r, *y);
             }
             *prev = e;
-            *factor = if *broken {
+            let intact = if *broken {
                 0.0
             } else {
                 (1.0 - *d).max(RESIDUAL_STIFFNESS)
+            };
+            *factor = match &model.factors.young {
+                None => intact,
+                Some(f) => f[c] * intact,
             };
         });
 }
@@ -311,7 +318,7 @@ impl Stepper for ExplicitStepper {
             self.settings.damping,
             self.settings.dt,
         );
-        let mut tracker = DamageTracker::new(state);
+        let mut tracker = DamageTracker::new(model, state);
         // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
         dynamics.field.evaluate_into(
             &model.lattice,
@@ -431,12 +438,12 @@ impl Stepper for ExplicitStepper {
 
     fn after_events(
         &mut self,
-        _model: &Model,
+        model: &Model,
         state: &DamageState,
         _events: &Events,
     ) -> Result<Resolved, RunError> {
         let (_, tracker) = self.parts();
-        tracker.refresh_factors(state);
+        tracker.refresh_factors(model, state);
         Ok(Resolved::Kept)
     }
 

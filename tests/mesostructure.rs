@@ -1,0 +1,145 @@
+//! Mesostructure tier (SPEC §11): the random fields' statistics over seeds,
+//! seeded determinism, and the exact propagation of a uniform factor's
+//! scatter to the lives.
+
+use demfat::case::Case;
+use demfat::mesostructure::field::{gaussian_field, Distribution, Marginal};
+
+mod common;
+use common::resumes_to_the_same_files;
+
+/// The bundled uncracked plate at disc diameter `d` with the
+/// `[mesostructure]` text `meso` (the seed first) appended.
+fn plate_with(d: f64, meso: &str) -> String {
+    let base = std::fs::read_to_string("cases/uncracked_plate.toml").unwrap();
+    base.replace("diameter = 0.002", &format!("diameter = {d}"))
+        .replace("max_cycles = 350", "max_cycles = 100000")
+        + "\n[mesostructure]\n"
+        + meso
+}
+
+#[test]
+fn fields_have_their_mean_cov_and_correlation_length_over_seeds() {
+    // 200 seeds of a 16 × 16 grid at ℓ/4 (cov 0.3, ℓ = 10 mm): the mean
+    // within 1 %, the cov within 3 %, and ℓ fitted to the correlation of
+    // the factors at lags ℓ/4 ... 3ℓ/2 along x within 10 %.
+    let ell = 0.010;
+    let h = ell / 4.0;
+    let n = 16;
+    let points: Vec<[f64; 2]> = (0..n * n)
+        .map(|k| [h * (k % n) as f64, h * (k / n) as f64])
+        .collect();
+    for distribution in [Distribution::Lognormal, Distribution::Weibull] {
+        let marginal = Marginal::new(distribution, 0.3);
+        let fields: Vec<Vec<f64>> = (0..200u64)
+            .map(|seed| {
+                gaussian_field(seed, 0, ell, &points)
+                    .into_iter()
+                    .map(|g| marginal.factor(g))
+                    .collect()
+            })
+            .collect();
+        let all: Vec<f64> = fields.iter().flatten().copied().collect();
+        let mean = all.iter().sum::<f64>() / all.len() as f64;
+        let var = all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / all.len() as f64;
+        let cov = var.sqrt() / mean;
+        assert!((mean - 1.0).abs() < 0.01, "{distribution:?}: mean {mean}");
+        assert!(
+            (cov / 0.3 - 1.0).abs() < 0.03,
+            "{distribution:?}: cov {cov}"
+        );
+        // ρ(r) at lags j h along x, from every pair of grid points.
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 1..=6usize {
+            let mut sum = 0.0;
+            let mut count = 0usize;
+            for f in &fields {
+                for row in 0..n {
+                    for i in 0..n - j {
+                        sum += (f[row * n + i] - mean) * (f[row * n + i + j] - mean);
+                        count += 1;
+                    }
+                }
+            }
+            let rho = sum / count as f64 / var;
+            let r = j as f64 * h;
+            // Least squares of ln ρ = -r²/ℓ² through the origin.
+            if rho > 0.1 {
+                num -= r * r * rho.ln();
+                den += r.powi(4);
+            }
+        }
+        let fitted = (den / num).sqrt();
+        assert!(
+            (fitted / ell - 1.0).abs() < 0.10,
+            "{distribution:?}: fitted ℓ = {fitted}"
+        );
+    }
+}
+
+#[test]
+fn a_seed_gives_the_same_run_and_another_seed_another() {
+    use demfat::studies::fixtures::simulate;
+    let meso = |seed: u64| {
+        format!(
+            "seed = {seed}\n\n[[mesostructure.field]]\nparameter = \"young\"\ndistribution = \"lognormal\"\ncov = 0.3\ncorrelation_length = 0.01\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"weibull\"\ncov = 0.4\ncorrelation_length = 0.0\n"
+        )
+    };
+    let run = |seed| simulate(&Case::from_toml(&plate_with(0.004, &meso(seed))).unwrap()).unwrap();
+    let (a, b, c) = (run(5), run(5), run(6));
+    assert_eq!(a.history, b.history);
+    assert_ne!(a.history, c.history);
+}
+
+#[test]
+fn a_run_with_fields_resumes_to_the_same_files() {
+    let dir = std::env::temp_dir().join(format!("demfat-meso-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = plate_with(
+        0.002,
+        "seed = 11\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 0.02\n",
+    )
+    .replace("jump = true", "jump = false");
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    resumes_to_the_same_files(&dir, &path, "history.csv", 20);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_uniform_damage_factor_carries_its_scatter_to_the_lives() {
+    // SPEC §11's exact check: with ℓ = 100 × the plate, the C factor is
+    // uniform over it, N_f ∝ 1/factor, so over 200 seeds std(ln N_f) is
+    // the factor's σ_ln = sqrt(ln(1 + 0.5²)) = 0.4724, within 0.05.
+    use demfat::studies::scatter::lives;
+    use demfat::studies::sweep::{members, run, Vary};
+    let text = plate_with(
+        0.004,
+        "seed = 0\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 8.0\n",
+    );
+    let vary = vec![Vary::parse("mesostructure.seed=1..200").unwrap()];
+    assert_eq!(vary[0].values.len(), 200);
+    let all = members(&text, &vary).unwrap();
+    let dir = std::env::temp_dir().join(format!("demfat-meso-scatter-{}", std::process::id()));
+    let outcomes = run(
+        &all,
+        &vary,
+        &dir,
+        None,
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .unwrap();
+    let groups = lives(&all, &vary, &outcomes);
+    assert_eq!(groups.len(), 1);
+    assert_eq!(groups[0].lives.len(), 200);
+    let s = groups[0].std_ln();
+    let expected = (1.25f64).ln().sqrt();
+    assert!(
+        (s - expected).abs() < 0.05,
+        "std(ln N) = {s} against {expected}"
+    );
+    assert!(std::fs::read_to_string(dir.join("lives.csv"))
+        .unwrap()
+        .starts_with("members,lives,mean_life,std_ln_life"));
+    std::fs::remove_dir_all(&dir).ok();
+}
