@@ -143,3 +143,23 @@ fn a_uniform_damage_factor_carries_its_scatter_to_the_lives() {
         .starts_with("members,lives,mean_life,std_ln_life"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_vtk_output_holds_the_factors() {
+    let dir = std::env::temp_dir().join(format!("demfat-meso-vtk-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = plate_with(
+        0.004,
+        "seed = 2\n\n[[mesostructure.field]]\nparameter = \"young\"\ndistribution = \"lognormal\"\ncov = 0.2\ncorrelation_length = 0.01\n",
+    )
+    .replace("max_cycles = 100000", "max_cycles = 1")
+    .replace("[solver]", "[output]\nvtk = true\n\n[solver]");
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    let run = common::run_cli_args(&path, &dir.join("out"), &[]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let vtp = std::fs::read_to_string(dir.join("out/vtk/cycle_000000.vtp")).unwrap();
+    assert!(vtp.contains("Name=\"young_factor\""));
+    assert!(!vtp.contains("Name=\"damage_c_factor\""));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -107,13 +107,28 @@ fn polydata(model: &Model, frame: &Frame) -> Vtk {
                     Attribute::generic("rotation", 1).with_data(rotation),
                     Attribute::generic("damage", 1).with_data(particle_damage(l, s)),
                 ],
-                cell: vec![
-                    Attribute::generic("damage", 1).with_data(s.damage.clone()),
-                    Attribute::generic("y", 1).with_data(s.y.clone()),
-                    Attribute::generic("equivalent_strain", 1).with_data(frame.strain.clone()),
-                    Attribute::generic("broken", 1).with_data(flag(&s.broken)),
-                    Attribute::generic("tip", 1).with_data(flag(&frame.tip)),
-                ],
+                cell: {
+                    let mut cell = vec![
+                        Attribute::generic("damage", 1).with_data(s.damage.clone()),
+                        Attribute::generic("y", 1).with_data(s.y.clone()),
+                        Attribute::generic("equivalent_strain", 1)
+                            .with_data(frame.strain.clone()),
+                        Attribute::generic("broken", 1).with_data(flag(&s.broken)),
+                        Attribute::generic("tip", 1).with_data(flag(&frame.tip)),
+                    ];
+                    // The mesostructure's factors, where a field sets them.
+                    let f = &model.factors;
+                    for (name, values) in [
+                        ("young_factor", &f.young),
+                        ("damage_c_factor", &f.damage_c),
+                        ("paris_c_factor", &f.paris_c),
+                    ] {
+                        if let Some(v) = values {
+                            cell.push(Attribute::generic(name, 1).with_data(v.clone()));
+                        }
+                    }
+                    cell
+                },
             },
         }),
     }
