@@ -3,7 +3,8 @@
 //! scatter to the lives.
 
 use demfat::case::Case;
-use demfat::mesostructure::field::{gaussian_field, Distribution, Marginal};
+use demfat::mesostructure::field::{Distribution, Marginal};
+use demfat::studies::scatter::field_statistics;
 
 mod common;
 use common::resumes_to_the_same_files;
@@ -21,55 +22,20 @@ fn plate_with(d: f64, meso: &str) -> String {
 #[test]
 fn fields_have_their_mean_cov_and_correlation_length_over_seeds() {
     // 200 seeds of a 16 × 16 grid at ℓ/4 (cov 0.3, ℓ = 10 mm): the mean
-    // within 1 %, the cov within 3 %, and ℓ fitted to the correlation of
-    // the factors at lags ℓ/4 ... 3ℓ/2 along x within 10 %.
+    // within 1 %, the cov within 3 %, and ℓ fitted to the factors'
+    // correlation at lags ℓ/4 ... 3ℓ/2 within 10 %.
     let ell = 0.010;
-    let h = ell / 4.0;
-    let n = 16;
-    let points: Vec<[f64; 2]> = (0..n * n)
-        .map(|k| [h * (k % n) as f64, h * (k / n) as f64])
-        .collect();
-    for distribution in [Distribution::Lognormal, Distribution::Weibull] {
-        let marginal = Marginal::new(distribution, 0.3);
-        let fields: Vec<Vec<f64>> = (0..200u64)
-            .map(|seed| {
-                gaussian_field(seed, 0, ell, &points)
-                    .into_iter()
-                    .map(|g| marginal.factor(g))
-                    .collect()
-            })
-            .collect();
-        let all: Vec<f64> = fields.iter().flatten().copied().collect();
-        let mean = all.iter().sum::<f64>() / all.len() as f64;
-        let var = all.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / all.len() as f64;
-        let cov = var.sqrt() / mean;
+    for distribution in [
+        Distribution::Lognormal,
+        Distribution::Weibull,
+        Distribution::Normal,
+    ] {
+        let (mean, cov, fitted) = field_statistics(Marginal::new(distribution, 0.3), ell, 200);
         assert!((mean - 1.0).abs() < 0.01, "{distribution:?}: mean {mean}");
         assert!(
             (cov / 0.3 - 1.0).abs() < 0.03,
             "{distribution:?}: cov {cov}"
         );
-        // ρ(r) at lags j h along x, from every pair of grid points.
-        let (mut num, mut den) = (0.0, 0.0);
-        for j in 1..=6usize {
-            let mut sum = 0.0;
-            let mut count = 0usize;
-            for f in &fields {
-                for row in 0..n {
-                    for i in 0..n - j {
-                        sum += (f[row * n + i] - mean) * (f[row * n + i + j] - mean);
-                        count += 1;
-                    }
-                }
-            }
-            let rho = sum / count as f64 / var;
-            let r = j as f64 * h;
-            // Least squares of ln ρ = -r²/ℓ² through the origin.
-            if rho > 0.1 {
-                num -= r * r * rho.ln();
-                den += r.powi(4);
-            }
-        }
-        let fitted = (den / num).sqrt();
         assert!(
             (fitted / ell - 1.0).abs() < 0.10,
             "{distribution:?}: fitted ℓ = {fitted}"
@@ -157,7 +123,11 @@ fn the_vtk_output_holds_the_factors() {
     let path = dir.join("case.toml");
     std::fs::write(&path, text).unwrap();
     let run = common::run_cli_args(&path, &dir.join("out"), &[]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let vtp = std::fs::read_to_string(dir.join("out/vtk/cycle_000000.vtp")).unwrap();
     assert!(vtp.contains("Name=\"young_factor\""));
     assert!(!vtp.contains("Name=\"damage_c_factor\""));

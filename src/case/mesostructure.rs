@@ -32,10 +32,12 @@ pub(super) fn mesostructure(
             "young" => Parameter::Young,
             "damage.c" => Parameter::DamageC,
             "paris.c" if paris => Parameter::ParisC,
-            "paris.c" => return Err(CaseError(format!(
+            "paris.c" => {
+                return Err(CaseError(format!(
                 "key '{}' = \"paris.c\": the case has no [paris] table: add one or drop the field",
                 key("parameter")
-            ))),
+            )))
+            }
             other => {
                 return Err(CaseError(format!(
                     "key '{}' = {other:?}: must be \"young\", \"damage.c\" or \"paris.c\"",

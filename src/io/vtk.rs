@@ -111,8 +111,7 @@ fn polydata(model: &Model, frame: &Frame) -> Vtk {
                     let mut cell = vec![
                         Attribute::generic("damage", 1).with_data(s.damage.clone()),
                         Attribute::generic("y", 1).with_data(s.y.clone()),
-                        Attribute::generic("equivalent_strain", 1)
-                            .with_data(frame.strain.clone()),
+                        Attribute::generic("equivalent_strain", 1).with_data(frame.strain.clone()),
                         Attribute::generic("broken", 1).with_data(flag(&s.broken)),
                         Attribute::generic("tip", 1).with_data(flag(&frame.tip)),
                     ];

@@ -120,6 +120,59 @@ pub fn write_lives(path: &Path, vary: &[Vary], groups: &[LifeStats]) -> std::io:
     std::fs::rename(tmp, path)
 }
 
+/// The statistics of a factor field over `seeds` seeds (0, 1, ...) on a
+/// 16 × 16 grid of points `ℓ/4` apart: the mean, the coefficient of
+/// variation (around that mean, all points and seeds pooled) and the
+/// correlation length fitted to the factors' correlation at the lags
+/// `j ℓ/4` along x, j = 1 … 6, by least squares of `ln ρ = -r²/ℓ²` over the
+/// lags with ρ > 0.1.
+pub fn field_statistics(
+    marginal: crate::mesostructure::field::Marginal,
+    length: f64,
+    seeds: u64,
+) -> (f64, f64, f64) {
+    let h = length / 4.0;
+    let n = 16;
+    let points: Vec<[f64; 2]> = (0..n * n)
+        .map(|k| [h * (k % n) as f64, h * (k / n) as f64])
+        .collect();
+    let fields: Vec<Vec<f64>> = (0..seeds)
+        .map(|seed| {
+            crate::mesostructure::field::gaussian_field(seed, 0, length, &points)
+                .into_iter()
+                .map(|g| marginal.factor(g))
+                .collect()
+        })
+        .collect();
+    let count = (n * n) as f64 * seeds as f64;
+    let mean = fields.iter().flatten().sum::<f64>() / count;
+    let var = fields
+        .iter()
+        .flatten()
+        .map(|x| (x - mean).powi(2))
+        .sum::<f64>()
+        / count;
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 1..=6usize {
+        let (mut sum, mut pairs) = (0.0, 0usize);
+        for f in &fields {
+            for row in 0..n {
+                for i in 0..n - j {
+                    sum += (f[row * n + i] - mean) * (f[row * n + i + j] - mean);
+                    pairs += 1;
+                }
+            }
+        }
+        let rho = sum / pairs as f64 / var;
+        let r = j as f64 * h;
+        if rho > 0.1 {
+            num -= r * r * rho.ln();
+            den += r.powi(4);
+        }
+    }
+    (mean, var.sqrt() / mean, (den / num).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
