@@ -133,3 +133,35 @@ fn the_vtk_output_holds_the_factors() {
     assert!(!vtp.contains("Name=\"damage_c_factor\""));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_sweep_over_seeds_and_amplitudes_draws_the_s_n_p_curves() {
+    use demfat::studies::sweep::{members, run, Vary};
+    let text = plate_with(
+        0.004,
+        "seed = 0\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 0.0\n",
+    );
+    let vary = vec![
+        Vary::parse("mesostructure.seed=1..4").unwrap(),
+        Vary::parse("loading.amplitude=1.25e-4,1.5e-4").unwrap(),
+    ];
+    let all = members(&text, &vary).unwrap();
+    assert_eq!(all.len(), 8);
+    let dir = std::env::temp_dir().join(format!("demfat-meso-snp-{}", std::process::id()));
+    run(
+        &all,
+        &vary,
+        &dir,
+        None,
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .unwrap();
+    let lives = std::fs::read_to_string(dir.join("lives.csv")).unwrap();
+    assert_eq!(lives.lines().count(), 3, "{lives}");
+    assert!(lives.starts_with("loading.amplitude,members,lives,"));
+    assert!(dir.join("snp.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+    // Ranges must be integers in order.
+    assert!(Vary::parse("mesostructure.seed=5..1").is_err());
+    assert!(Vary::parse("mesostructure.seed=1..x").is_err());
+}

@@ -120,6 +120,84 @@ pub fn write_lives(path: &Path, vary: &[Vary], groups: &[LifeStats]) -> std::io:
     std::fs::rename(tmp, path)
 }
 
+/// A sweep over seeds and over `loading.amplitude` (other keys at one
+/// value each) gets the S-N-P figure.
+pub fn is_snp_sweep(vary: &[Vary]) -> bool {
+    let many = |key: &str| vary.iter().any(|v| v.key == key && v.values.len() > 1);
+    many(SEED_KEY)
+        && many("loading.amplitude")
+        && vary
+            .iter()
+            .all(|v| v.key == SEED_KEY || v.key == "loading.amplitude" || v.values.len() == 1)
+}
+
+/// Writes `snp.png`/`snp.svg`: every member's life against its amplitude,
+/// and the 5, 50 and 95 % quantiles of the lives at each amplitude (the
+/// S-N curves of failure probability 5, 50 and 95 %).
+pub fn write_snp(
+    dir: &Path,
+    members: &[Member],
+    vary: &[Vary],
+    outcomes: &[Outcome],
+) -> std::io::Result<()> {
+    use crate::io::plot::chart::{Chart, Legend, Mark, Series};
+    let lives_at: Vec<(f64, f64)> = members
+        .iter()
+        .zip(outcomes)
+        .filter_map(|(m, o)| o.life.map(|n| (n, m.case.loading.amplitude)))
+        .collect();
+    let at = vary
+        .iter()
+        .filter(|v| v.key != SEED_KEY)
+        .position(|v| v.key == "loading.amplitude");
+    let groups = lives(members, vary, outcomes);
+    let mut quantiles: [Vec<(f64, f64)>; 3] = Default::default();
+    for g in groups.iter().filter(|g| g.lives.len() >= 2) {
+        let Some(s) = at.and_then(|k| g.values[k].parse::<f64>().ok()) else {
+            continue;
+        };
+        for (q, p) in quantiles.iter_mut().zip([0.05, 0.5, 0.95]) {
+            q.push((g.quantile(p), s));
+        }
+    }
+    let [q05, q50, q95] = quantiles;
+    Chart {
+        title: "S-N-P: lives over seeds at each amplitude".into(),
+        x_label: "cycles to the life stiffness ratio N".into(),
+        y_label: crate::studies::sweep::amplitude_label(members[0].case.loading.control).into(),
+        series: vec![
+            Series {
+                name: "members".into(),
+                points: lives_at,
+                mark: Mark::Points,
+                colour: 5,
+            },
+            Series {
+                name: "5 % quantile".into(),
+                points: q05,
+                mark: Mark::Dashed,
+                colour: 1,
+            },
+            Series {
+                name: "median".into(),
+                points: q50,
+                mark: Mark::Line,
+                colour: 0,
+            },
+            Series {
+                name: "95 % quantile".into(),
+                points: q95,
+                mark: Mark::Dashed,
+                colour: 2,
+            },
+        ],
+        log: (true, true),
+        legend: Legend::UpperRight,
+    }
+    .write(&dir.join("snp"))
+    .map(|_| ())
+}
+
 /// The statistics of a factor field over `seeds` seeds (0, 1, ...) on a
 /// 16 × 16 grid of points `ℓ/4` apart: the mean, the coefficient of
 /// variation (around that mean, all points and seeds pooled) and the

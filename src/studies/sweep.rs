@@ -223,6 +223,9 @@ pub fn run(
     {
         let groups = crate::studies::scatter::lives(members, vary, &outcomes);
         crate::studies::scatter::write_lives(&dir.join("lives.csv"), vary, &groups)?;
+        if crate::studies::scatter::is_snp_sweep(vary) {
+            crate::studies::scatter::write_snp(dir, members, vary, &outcomes)?;
+        }
     }
     if is_amplitude_sweep(vary) {
         write_sn(dir, members, &outcomes)?;
@@ -310,16 +313,21 @@ pub fn sn_slope(members: &[Member], outcomes: &[Outcome]) -> Option<(f64, Vec<(f
     Some((sxy / sxx, pts))
 }
 
-fn write_sn(dir: &Path, members: &[Member], outcomes: &[Outcome]) -> std::io::Result<()> {
-    let Some((slope, pts)) = sn_slope(members, outcomes) else {
-        return Ok(());
-    };
-    let unit = match members[0].case.loading.control {
+/// The axis label of the peak amplitude under `control`, with its unit.
+pub fn amplitude_label(control: crate::model::boundary::Control) -> &'static str {
+    match control {
         crate::model::boundary::Control::Strain => "peak strain (-)",
         crate::model::boundary::Control::Stress => "peak stress (Pa)",
         crate::model::boundary::Control::Force => "peak force (N)",
         crate::model::boundary::Control::Displacement => "peak displacement (m)",
+    }
+}
+
+fn write_sn(dir: &Path, members: &[Member], outcomes: &[Outcome]) -> std::io::Result<()> {
+    let Some((slope, pts)) = sn_slope(members, outcomes) else {
+        return Ok(());
     };
+    let unit = amplitude_label(members[0].case.loading.control);
     // The homogeneous L2R life at the same life stiffness ratio.
     let c = &members[0].case;
     let d = 1.0 - c.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
