@@ -143,6 +143,33 @@ pub fn four_point_flexural(
     (stress, strain, stress / strain)
 }
 
+/// The 2D Hashin-Shtrikman bounds on the Young's modulus of a two-phase
+/// plane-stress composite, phase 1 of modulus `e1` at area fraction `1 - f`
+/// and phase 2 of `e2` at `f`, one Poisson's ratio `nu` (Pa): with the 2D
+/// bulk and shear moduli `k = E/(2(1-ν))`, `μ = E/(2(1+ν))`,
+/// `k* = k_a + f_b / (1/(k_b - k_a) + f_a/(k_a + μ_a))`,
+/// `μ* = μ_a + f_b / (1/(μ_b - μ_a) + f_a (k_a + 2μ_a)/(2μ_a (k_a + μ_a)))`,
+/// `E* = 4 k* μ* / (k* + μ*)`, with a the softer phase for the lower bound
+/// and the stiffer for the upper. Returns (lower, upper).
+pub fn hashin_shtrikman_2d(e1: f64, e2: f64, f: f64, nu: f64) -> (f64, f64) {
+    let k = |e: f64| e / (2.0 * (1.0 - nu));
+    let mu = |e: f64| e / (2.0 * (1.0 + nu));
+    // a the reference phase at fraction fa, b the other.
+    let bound = |ea: f64, fa: f64, eb: f64| {
+        let fb = 1.0 - fa;
+        let (ka, ma, kb, mb) = (k(ea), mu(ea), k(eb), mu(eb));
+        let ks = ka + fb / (1.0 / (kb - ka) + fa / (ka + ma));
+        let ms = ma + fb / (1.0 / (mb - ma) + fa * (ka + 2.0 * ma) / (2.0 * ma * (ka + ma)));
+        4.0 * ks * ms / (ks + ms)
+    };
+    let (soft, fs, stiff) = if e1 <= e2 {
+        (e1, 1.0 - f, e2)
+    } else {
+        (e2, f, e1)
+    };
+    (bound(soft, fs, stiff), bound(stiff, 1.0 - fs, soft))
+}
+
 /// The stress across the loaded diameter at the centre of a disc of
 /// diameter `diameter` and thickness `t` (m) under a total load `p` (N)
 /// spread over strips of half-width `half_width` (m) at both ends of the
@@ -167,6 +194,24 @@ pub fn astm_e399_seb(p: f64, span: f64, b: f64, w: f64, a: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn hashin_shtrikman_bounds_by_hand() {
+        // ν = 1/3: k = 3E/4, μ = 3E/8. E_m = 1, E_a = 3, f = 0.4.
+        // Lower (matrix reference): k = 0.75 + 0.4/(1/1.5 + 0.6/1.125)
+        // = 0.75 + 0.4/1.2 = 1.083333; μ = 0.375 + 0.4/(1/0.75 + 0.6·1.5/
+        // (0.75·1.125)) = 0.375 + 0.4/2.4 = 0.541667; E = 4kμ/(k+μ) = 1.444444.
+        // Upper (aggregate reference): k = 2.25 + 0.6/(-1/1.5 + 0.4/3.375)
+        // = 1.155405; μ = 1.125 + 0.6/(-1/0.75 + 0.4·4.5/(2.25·3.375))
+        // = 0.577703; E = 1.540541.
+        let (lo, hi) = super::hashin_shtrikman_2d(1.0, 3.0, 0.4, 1.0 / 3.0);
+        approx::assert_relative_eq!(lo, 1.444444, max_relative = 1e-6);
+        approx::assert_relative_eq!(hi, 1.540541, max_relative = 1e-6);
+        // Equal phases: both bounds are the modulus.
+        let (lo, hi) = super::hashin_shtrikman_2d(2.0, 2.0 + 1e-12, 0.3, 0.25);
+        approx::assert_relative_eq!(lo, 2.0, max_relative = 1e-9);
+        approx::assert_relative_eq!(hi, 2.0, max_relative = 1e-9);
+    }
+
     #[test]
     fn t321_response_by_hand() {
         // P = 643.8 N, δ = 0.1675 mm, L = 357 mm, a = 119 mm, b = 63 mm,

@@ -165,3 +165,18 @@ fn a_sweep_over_seeds_and_amplitudes_draws_the_s_n_p_curves() {
     assert!(Vary::parse("mesostructure.seed=5..1").is_err());
     assert!(Vary::parse("mesostructure.seed=1..x").is_err());
 }
+
+#[test]
+fn two_phases_have_an_effective_modulus_inside_the_hashin_shtrikman_bounds() {
+    // Aggregates 3 × stiffer at 40 % of the plate, d = 2 and 1 mm: the
+    // extrapolation d → 0 lies inside the 2D bounds.
+    let checks = demfat::studies::validate::mesostructure::two_phase_modulus(&[0.002, 0.001]);
+    common::assert_gates_pass(&checks);
+    assert_eq!(
+        checks
+            .iter()
+            .filter(|c| c.gate != demfat::studies::validate::Gate::Info)
+            .count(),
+        2
+    );
+}

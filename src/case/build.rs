@@ -28,11 +28,11 @@ impl Model {
         let law = ContactLaw {
             springs: Springs::from_elastic(case.material, thickness),
         };
-        let factors = case
-            .mesostructure
-            .as_ref()
-            .map(|m| crate::mesostructure::ContactFactors::new(&lattice, m))
-            .unwrap_or_default();
+        let factors = match &case.mesostructure {
+            Some(m) => crate::mesostructure::ContactFactors::new(&lattice, m, &case.outline())
+                .map_err(CaseError)?,
+            None => Default::default(),
+        };
         Ok(Self {
             pair_geometry: PairGeometry::new(&lattice),
             crack: CrackLine::centre(&lattice, case.geometry.width),

@@ -1,15 +1,31 @@
 //! `[mesostructure]` keys (SPEC §11): the seed and the factor fields.
 
 use super::{raw, CaseError};
+use crate::mesostructure::aggregates::{AggregateSpec, PhaseFactors};
 use crate::mesostructure::field::Distribution;
 use crate::mesostructure::{FieldSpec, Mesostructure, Parameter};
 
-/// The validated `[mesostructure]` (None without the table); `paris` says
-/// whether the case has a Paris law (for a `paris.c` field).
+/// What the aggregates' keys are checked against: the matrix's parameters
+/// and the specimen's size.
+pub(super) struct Matrix {
+    /// Young's modulus, Pa.
+    pub young: f64,
+    /// Damage C.
+    pub damage_c: f64,
+    /// Paris c (None: no `[paris]`).
+    pub paris_c: Option<f64>,
+    /// Disc diameter, m.
+    pub diameter: f64,
+    /// The smaller side of the specimen's bounding box, m.
+    pub side: f64,
+}
+
+/// The validated `[mesostructure]` (None without the table).
 pub(super) fn mesostructure(
     raw: Option<&raw::Mesostructure>,
-    paris: bool,
+    matrix: &Matrix,
 ) -> Result<Option<Mesostructure>, CaseError> {
+    let paris = matrix.paris_c.is_some();
     let Some(m) = raw else {
         return Ok(None);
     };
@@ -84,5 +100,119 @@ pub(super) fn mesostructure(
             correlation_length,
         });
     }
-    Ok(Some(Mesostructure { seed, fields }))
+    let aggregates = m
+        .aggregates
+        .as_ref()
+        .map(|a| aggregates(a, m.itz.as_ref(), matrix))
+        .transpose()?;
+    if m.itz.is_some() && aggregates.is_none() {
+        return Err(CaseError(
+            "key 'mesostructure.itz' without [mesostructure.aggregates]: the interface joins aggregates to the matrix: add them or drop it".into(),
+        ));
+    }
+    Ok(Some(Mesostructure {
+        seed,
+        fields,
+        aggregates,
+    }))
+}
+
+/// Largest aggregate area fraction: random placement packs discs no denser.
+pub const MAX_FRACTION: f64 = 0.65;
+
+fn positive(key: &str, v: f64, what: &str) -> Result<f64, CaseError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CaseError(format!(
+            "key '{key}' = {v}: must be > 0 ({what})"
+        )))
+    }
+}
+
+fn aggregates(
+    a: &raw::Aggregates,
+    itz: Option<&raw::Itz>,
+    matrix: &Matrix,
+) -> Result<AggregateSpec, CaseError> {
+    let key = |k: &str| format!("mesostructure.aggregates.{k}");
+    if !(a.fraction.is_finite() && a.fraction > 0.0 && a.fraction < MAX_FRACTION) {
+        return Err(CaseError(format!(
+            "key '{}' = {}: must lie in (0, {MAX_FRACTION}): random placement does not pack discs denser",
+            key("fraction"),
+            a.fraction
+        )));
+    }
+    let min = positive(&key("min_size"), a.min_size, "m")?;
+    if min < 2.0 * matrix.diameter {
+        return Err(CaseError(format!(
+            "key '{}' = {min} m: below 2 d = {} m an aggregate holds too few discs: raise it or refine the lattice",
+            key("min_size"),
+            2.0 * matrix.diameter
+        )));
+    }
+    let max = positive(&key("max_size"), a.max_size, "m")?;
+    if max < min {
+        return Err(CaseError(format!(
+            "key '{}' = {max} m: below min_size = {min} m",
+            key("max_size")
+        )));
+    }
+    if max > matrix.side {
+        return Err(CaseError(format!(
+            "key '{}' = {max} m: above the specimen's smaller side {} m",
+            key("max_size"),
+            matrix.side
+        )));
+    }
+    if let Some(g) = &a.grading {
+        if g != "fuller" {
+            return Err(CaseError(format!(
+                "key '{}' = {g:?}: must be \"fuller\"",
+                key("grading")
+            )));
+        }
+    }
+    let young = match &a.material {
+        Some(m) => positive(&key("material.young"), m.young, "Pa")? / matrix.young,
+        None => 1.0,
+    };
+    let damage_c = match &a.damage {
+        Some(d) => positive(&key("damage.c"), d.c, "the aggregates' damage C")? / matrix.damage_c,
+        None => 1.0,
+    };
+    let paris_c = match (&a.paris, matrix.paris_c) {
+        (Some(p), Some(c)) => positive(&key("paris.c"), p.c, "the aggregates' Paris c")? / c,
+        (Some(_), None) => {
+            return Err(CaseError(format!(
+                "key '{}': the case has no [paris] table: add one or drop it",
+                key("paris")
+            )))
+        }
+        (None, _) => 1.0,
+    };
+    let factor = |name: &str, v: Option<f64>| match v {
+        Some(v) => positive(
+            &format!("mesostructure.itz.{name}"),
+            v,
+            "a factor on the matrix's value",
+        ),
+        None => Ok(1.0),
+    };
+    let itz = PhaseFactors {
+        young: factor("young", itz.and_then(|i| i.young))?,
+        damage_c: factor("damage_c", itz.and_then(|i| i.damage_c))?,
+        paris_c: factor("paris_c", itz.and_then(|i| i.paris_c))?,
+    };
+    Ok(AggregateSpec {
+        fraction: a.fraction,
+        min_size: min,
+        max_size: max,
+        phase: PhaseFactors {
+            young,
+            damage_c,
+            paris_c,
+        },
+        itz,
+    })
 }

@@ -482,7 +482,13 @@ impl Case {
             specimen,
             mesostructure: mesostructure::mesostructure(
                 f.mesostructure.as_ref(),
-                f.paris.is_some(),
+                &mesostructure::Matrix {
+                    young: m.young,
+                    damage_c: d.c,
+                    paris_c: paris.map(|p| p.c),
+                    diameter: g.diameter,
+                    side: width.min(height),
+                },
             )?,
         })
     }

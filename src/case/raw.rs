@@ -242,6 +242,44 @@ pub struct CaseFile {
 pub struct Mesostructure {
     pub seed: Option<i64>,
     pub field: Option<Vec<Field>>,
+    pub aggregates: Option<Aggregates>,
+    pub itz: Option<Itz>,
+}
+
+/// `[mesostructure.aggregates]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Aggregates {
+    pub fraction: f64,
+    pub min_size: f64,
+    pub max_size: f64,
+    pub grading: Option<String>,
+    pub material: Option<AggregateMaterial>,
+    pub damage: Option<AggregateC>,
+    pub paris: Option<AggregateC>,
+}
+
+/// `[mesostructure.aggregates.material]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AggregateMaterial {
+    pub young: f64,
+}
+
+/// `[mesostructure.aggregates.damage]` and `[...paris]`: the phase's C or c.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AggregateC {
+    pub c: f64,
+}
+
+/// `[mesostructure.itz]`: factors of the contacts joining the phases.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Itz {
+    pub young: Option<f64>,
+    pub damage_c: Option<f64>,
+    pub paris_c: Option<f64>,
 }
 
 /// `[[mesostructure.field]]`.

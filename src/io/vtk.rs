@@ -102,11 +102,18 @@ fn polydata(model: &Model, frame: &Frame) -> Vtk {
             polys: None,
             strips: None,
             data: Attributes {
-                point: vec![
-                    Attribute::generic("displacement", 3).with_data(displacement),
-                    Attribute::generic("rotation", 1).with_data(rotation),
-                    Attribute::generic("damage", 1).with_data(particle_damage(l, s)),
-                ],
+                point: {
+                    let mut point = vec![
+                        Attribute::generic("displacement", 3).with_data(displacement),
+                        Attribute::generic("rotation", 1).with_data(rotation),
+                        Attribute::generic("damage", 1).with_data(particle_damage(l, s)),
+                    ];
+                    // The phase of each disc (1: in an aggregate).
+                    if let Some(phase) = &model.factors.aggregate {
+                        point.push(Attribute::generic("aggregate", 1).with_data(flag(phase)));
+                    }
+                    point
+                },
                 cell: {
                     let mut cell = vec![
                         Attribute::generic("damage", 1).with_data(s.damage.clone()),

@@ -1,6 +1,7 @@
 //! The mesostructure (SPEC §11): per-contact factors with mean 1 on the
 //! contact parameters, from seeded random fields ([`field`]).
 
+pub mod aggregates;
 pub mod field;
 
 use crate::lattice::ids::ContactId;
@@ -42,6 +43,9 @@ pub struct Mesostructure {
     pub seed: u64,
     /// The fields.
     pub fields: Vec<FieldSpec>,
+    /// Aggregates (None: one phase).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aggregates: Option<aggregates::AggregateSpec>,
 }
 
 /// The factor of each contact on each parameter (None: 1 everywhere).
@@ -53,12 +57,22 @@ pub struct ContactFactors {
     pub damage_c: Option<Vec<f64>>,
     /// The Paris law's c.
     pub paris_c: Option<Vec<f64>>,
+    /// Whether each particle lies in an aggregate (None: one phase).
+    pub aggregate: Option<Vec<bool>>,
 }
 
 impl ContactFactors {
-    /// The factors of `meso` at the contact midpoints of `lattice`; fields
-    /// on one parameter multiply.
-    pub fn new(lattice: &Lattice, meso: &Mesostructure) -> Self {
+    /// The factors of `meso` at the contact midpoints of `lattice`, the
+    /// aggregates placed in `outline`; fields and phases on one parameter
+    /// multiply.
+    ///
+    /// # Errors
+    /// Aggregates that do not fit (the message names the fraction).
+    pub fn new(
+        lattice: &Lattice,
+        meso: &Mesostructure,
+        outline: &crate::lattice::outline::Outline,
+    ) -> Result<Self, String> {
         let points: Vec<[f64; 2]> = (0..lattice.contacts.len())
             .map(|c| lattice.midpoint(ContactId::from_usize(c)))
             .collect();
@@ -76,7 +90,31 @@ impl ContactFactors {
                 *v *= marginal.factor(*g);
             }
         }
-        out
+        if let Some(spec) = &meso.aggregates {
+            let placed = aggregates::place(outline, spec, meso.seed)?;
+            let p = &lattice.particles;
+            let phase = aggregates::inside((0..p.len()).map(|k| [p.x[k], p.y[k]]), &placed);
+            let cs = &lattice.contacts;
+            let n = cs.len();
+            let apply = |slot: &mut Option<Vec<f64>>, of: fn(&aggregates::PhaseFactors) -> f64| {
+                if of(&spec.phase) == 1.0 && of(&spec.itz) == 1.0 {
+                    return;
+                }
+                let values = slot.get_or_insert_with(|| vec![1.0; n]);
+                for (c, v) in values.iter_mut().enumerate() {
+                    match (phase[cs.i[c].idx()], phase[cs.j[c].idx()]) {
+                        (true, true) => *v *= of(&spec.phase),
+                        (false, false) => {}
+                        _ => *v *= of(&spec.itz),
+                    }
+                }
+            };
+            apply(&mut out.young, |f| f.young);
+            apply(&mut out.damage_c, |f| f.damage_c);
+            apply(&mut out.paris_c, |f| f.paris_c);
+            out.aggregate = Some(phase);
+        }
+        Ok(out)
     }
 
     /// The factor of contact `c` on `parameter`.

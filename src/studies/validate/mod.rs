@@ -13,6 +13,7 @@
 
 mod crack;
 pub mod histories;
+pub mod mesostructure;
 pub mod report;
 pub mod specimens;
 mod uncracked;
@@ -303,6 +304,13 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         Box::new(|| specimens::notched_beam_kcal(0.002, 0.15)),
         Box::new(histories::miner_two_levels),
         Box::new(|| histories::crack_growth_blocks(0.010, 0.002, 0.020, (1.1, 0.9))),
+        Box::new(move || {
+            mesostructure::two_phase_modulus(if full {
+                &[0.002, 0.001, 0.0005]
+            } else {
+                &[0.002, 0.001]
+            })
+        }),
     ];
     if full {
         entries.push(Box::new(|| jump_against_cycles(0.002, 1.25e6)));
