@@ -283,57 +283,11 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
     // Checkpoints every 10 cycles of the cracked plate; resuming from cycles
     // 60 and 70 (before and after the first ruptures at 69) gives the
     // history and ruptures of the uninterrupted run.
-    use demfat::drive::explicit::ExplicitSaved;
-    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints, RunSettings};
-    use std::sync::atomic::AtomicBool;
-    type Saved = Checkpoint<ExplicitSaved>;
-    let case = bundled("explicit_cracked_plate.toml");
-    let model = Model::from_case(&case).unwrap();
-    let mut settings = RunSettings {
-        limits: demfat::runner::limits(&case),
-        landmarks: Vec::new(),
-        schedule: None,
-    };
-    settings.limits.max_cycles = 74;
-    let stop = AtomicBool::new(false);
-    let run = |checkpoints: Option<Checkpoints<ExplicitSaved>>, resume: Option<Saved>| {
-        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
-        run(
-            &model,
-            &mut stepper,
-            &settings,
-            &mut [],
-            &stop,
-            checkpoints,
-            resume,
-        )
-        .unwrap()
-    };
-    let mut saved: Vec<Saved> = Vec::new();
-    let mut sink = |cp: &Saved| {
-        saved.push(cp.clone());
-        Ok(())
-    };
-    let full = run(
-        Some(Checkpoints {
-            every: 10,
-            interval: std::time::Duration::ZERO,
-            sink: &mut sink,
-        }),
-        None,
-    );
+    let mut case = bundled("explicit_cracked_plate.toml");
+    case.stop.max_cycles = 74;
+    let (full, resumed) = checkpointed_run(&case, 10, |n| n == 60 || n == 70);
     assert!(full.ruptures.len() >= 2, "{:?}", full.ruptures);
-    let picked: Vec<Saved> = saved
-        .into_iter()
-        .filter(|cp| cp.cycle == 60 || cp.cycle == 70)
-        .collect();
-    assert_eq!(picked.len(), 2);
-    for cp in picked {
-        let at = cp.cycle;
-        let resumed = run(None, Some(cp));
-        assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
-        assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
-    }
+    assert_eq!(resumed, 2);
 }
 
 #[test]
@@ -655,7 +609,7 @@ fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
     assert!((load.factor(1.25) - 0.6).abs() < 1e-12);
     assert!(load.rate(0.75 + 1e-9).abs() < 1e-6);
 
-    let (full, saved) = checkpointed_run(&fast_small_plate(3, &[(1, 1.0), (10, 0.6)]));
+    let (full, saved) = checkpointed_run(&fast_small_plate(3, &[(1, 1.0), (10, 0.6)]), 1, |_| true);
     assert_eq!(full.history.len(), 4);
     // The second block damages less per cycle than the first.
     let gain = |k: usize| full.history[k].damage_max - full.history[k - 1].damage_max;
@@ -663,10 +617,15 @@ fn explicit_blocks_change_load_smoothly_and_resume_bit_for_bit() {
     assert_eq!(saved, 2);
 }
 
-/// Runs `case` with a checkpoint after every cycle, resumes from each, and
-/// checks that every resumed run gives the rows of the uninterrupted one;
-/// returns that run and the number of checkpoints.
-fn checkpointed_run(case: &Case) -> (demfat::RunResult, usize) {
+/// Runs `case` with a checkpoint every `every` cycles, resumes from those
+/// whose cycle `pick` selects, and checks that every resumed run gives the
+/// rows and ruptures of the uninterrupted one; returns that run and the
+/// number of resumed runs.
+fn checkpointed_run(
+    case: &Case,
+    every: u64,
+    pick: impl Fn(u64) -> bool,
+) -> (demfat::RunResult, usize) {
     use demfat::drive::explicit::ExplicitSaved;
     use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
     use std::sync::atomic::AtomicBool;
@@ -694,17 +653,19 @@ fn checkpointed_run(case: &Case) -> (demfat::RunResult, usize) {
     };
     let full = go(
         Some(Checkpoints {
-            every: 1,
+            every,
             interval: std::time::Duration::ZERO,
             sink: &mut sink,
         }),
         None,
     );
-    let count = saved.len();
-    for cp in saved {
+    let picked: Vec<Saved> = saved.into_iter().filter(|cp| pick(cp.cycle)).collect();
+    let count = picked.len();
+    for cp in picked {
         let at = cp.cycle;
         let resumed = go(None, Some(cp));
         assert_eq!(resumed.history, full.history, "resumed at cycle {at}");
+        assert_eq!(resumed.ruptures, full.ruptures, "resumed at cycle {at}");
     }
     (full, count)
 }
@@ -714,7 +675,11 @@ fn an_explicit_rest_repeats_the_last_peak_and_adds_no_load_damage() {
     // A cycle, two rests, a cycle: the rest rows repeat the first peak's
     // stiffness; the rests add only what the damped ring-down of the motion
     // gives; the run resumes bit for bit from each cycle, rests included.
-    let (rested, _) = checkpointed_run(&fast_small_plate(4, &[(1, 1.0), (2, 0.0), (1, 1.0)]));
+    let (rested, _) = checkpointed_run(
+        &fast_small_plate(4, &[(1, 1.0), (2, 0.0), (1, 1.0)]),
+        1,
+        |_| true,
+    );
     let straight = demfat::studies::fixtures::simulate(&fast_small_plate(2, &[(2, 1.0)])).unwrap();
     let h = &rested.history;
     assert_eq!(h.len(), 5);

@@ -9,6 +9,13 @@ use demfat::studies::scatter::field_statistics;
 mod common;
 use common::resumes_to_the_same_files;
 
+/// One `[[mesostructure.field]]` table.
+fn field(parameter: &str, distribution: &str, cov: f64, length: f64) -> String {
+    format!(
+        "\n[[mesostructure.field]]\nparameter = \"{parameter}\"\ndistribution = \"{distribution}\"\ncov = {cov}\ncorrelation_length = {length}\n"
+    )
+}
+
 /// The bundled uncracked plate at disc diameter `d` with the
 /// `[mesostructure]` text `meso` (the seed first) appended.
 fn plate_with(d: f64, meso: &str) -> String {
@@ -48,7 +55,9 @@ fn a_seed_gives_the_same_run_and_another_seed_another() {
     use demfat::studies::fixtures::simulate;
     let meso = |seed: u64| {
         format!(
-            "seed = {seed}\n\n[[mesostructure.field]]\nparameter = \"young\"\ndistribution = \"lognormal\"\ncov = 0.3\ncorrelation_length = 0.01\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"weibull\"\ncov = 0.4\ncorrelation_length = 0.0\n"
+            "seed = {seed}\n{}{}",
+            field("young", "lognormal", 0.3, 0.01),
+            field("damage.c", "weibull", 0.4, 0.0)
         )
     };
     let run = |seed| simulate(&Case::from_toml(&plate_with(0.004, &meso(seed))).unwrap()).unwrap();
@@ -63,7 +72,7 @@ fn a_run_with_fields_resumes_to_the_same_files() {
     std::fs::create_dir_all(&dir).unwrap();
     let text = plate_with(
         0.002,
-        "seed = 11\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 0.02\n",
+        &format!("seed = 11\n{}", field("damage.c", "lognormal", 0.5, 0.02)),
     )
     .replace("jump = true", "jump = false");
     let path = dir.join("case.toml");
@@ -81,7 +90,7 @@ fn a_uniform_damage_factor_carries_its_scatter_to_the_lives() {
     use demfat::studies::sweep::{members, run, Vary};
     let text = plate_with(
         0.004,
-        "seed = 0\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 8.0\n",
+        &format!("seed = 0\n{}", field("damage.c", "lognormal", 0.5, 8.0)),
     );
     let vary = vec![Vary::parse("mesostructure.seed=1..200").unwrap()];
     assert_eq!(vary[0].values.len(), 200);
@@ -116,7 +125,7 @@ fn the_vtk_output_holds_the_factors() {
     std::fs::create_dir_all(&dir).unwrap();
     let text = plate_with(
         0.004,
-        "seed = 2\n\n[[mesostructure.field]]\nparameter = \"young\"\ndistribution = \"lognormal\"\ncov = 0.2\ncorrelation_length = 0.01\n",
+        &format!("seed = 2\n{}", field("young", "lognormal", 0.2, 0.01)),
     )
     .replace("max_cycles = 100000", "max_cycles = 1")
     .replace("[solver]", "[output]\nvtk = true\n\n[solver]");
@@ -139,7 +148,7 @@ fn a_sweep_over_seeds_and_amplitudes_draws_the_s_n_p_curves() {
     use demfat::studies::sweep::{members, run, Vary};
     let text = plate_with(
         0.004,
-        "seed = 0\n\n[[mesostructure.field]]\nparameter = \"damage.c\"\ndistribution = \"lognormal\"\ncov = 0.5\ncorrelation_length = 0.0\n",
+        &format!("seed = 0\n{}", field("damage.c", "lognormal", 0.5, 0.0)),
     );
     let vary = vec![
         Vary::parse("mesostructure.seed=1..4").unwrap(),
