@@ -408,7 +408,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
         if !map_cycles.contains(&last) {
             crate::io::plot::map::write_damage_map(
                 &dir.join(format!("damage_map_{last:06}.png")),
-                &model.lattice,
+                &model,
                 &result.state,
                 last,
             )?;

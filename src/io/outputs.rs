@@ -384,7 +384,7 @@ impl Observer for Snapshots {
         if self.maps.contains(&row.cycle) {
             crate::io::plot::map::write_damage_map(
                 &self.dir.join(format!("damage_map_{:06}.png", row.cycle)),
-                &model.lattice,
+                model,
                 state,
                 row.cycle,
             )?;

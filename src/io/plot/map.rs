@@ -56,13 +56,16 @@ fn io_error(e: impl std::fmt::Display) -> std::io::Error {
     std::io::Error::other(e.to_string())
 }
 
-/// Writes the damage map of `state` at `cycle` to `path` (PNG).
+/// Writes the damage map of `state` at `cycle` to `path` (PNG): the discs
+/// coloured by their damage, broken contacts in red, and with aggregates
+/// the boundaries of the phases in black.
 pub fn write_damage_map(
     path: &Path,
-    lattice: &Lattice,
+    model: &crate::model::Model,
     state: &DamageState,
     cycle: u64,
 ) -> std::io::Result<()> {
+    let lattice = &model.lattice;
     ensure_font();
     let xs = &lattice.particles.x;
     let ys = &lattice.particles.y;
@@ -111,18 +114,33 @@ pub fn write_damage_map(
         }))
         .map_err(io_error)?;
     let cs = &lattice.contacts;
-    chart
-        .draw_series((0..cs.len()).filter(|&c| state.broken[c]).map(|c| {
-            let m = lattice.midpoint(ContactId::from_usize(c));
-            let t = [-cs.ny[c] * r, cs.nx[c] * r];
-            PathElement::new(
-                vec![
-                    ((m[0] - t[0]) * 1e3, (m[1] - t[1]) * 1e3),
-                    ((m[0] + t[0]) * 1e3, (m[1] + t[1]) * 1e3),
-                ],
-                RED.stroke_width(3),
+    // A contact's segment across it (the face two discs share).
+    let face = |c: usize, style: ShapeStyle| {
+        let m = lattice.midpoint(ContactId::from_usize(c));
+        let t = [-cs.ny[c] * r, cs.nx[c] * r];
+        PathElement::new(
+            vec![
+                ((m[0] - t[0]) * 1e3, (m[1] - t[1]) * 1e3),
+                ((m[0] + t[0]) * 1e3, (m[1] + t[1]) * 1e3),
+            ],
+            style,
+        )
+    };
+    if let Some(phase) = &model.factors.aggregate {
+        chart
+            .draw_series(
+                (0..cs.len())
+                    .filter(|&c| phase[cs.i[c].idx()] != phase[cs.j[c].idx()])
+                    .map(|c| face(c, BLACK.stroke_width(1))),
             )
-        }))
+            .map_err(io_error)?;
+    }
+    chart
+        .draw_series(
+            (0..cs.len())
+                .filter(|&c| state.broken[c])
+                .map(|c| face(c, RED.stroke_width(3))),
+        )
         .map_err(io_error)?;
     // Colour bar.
     let mut bar = ChartBuilder::on(&right)

@@ -109,7 +109,7 @@ pub fn figures(dir: &Path) -> std::io::Result<Vec<(String, String)>> {
     let model = crate::model::Model::from_case(&case).map_err(std::io::Error::other)?;
     crate::io::plot::map::write_damage_map(
         &sub.join("damage_map.png"),
-        &model.lattice,
+        &model,
         &result.state,
         result.cycles(),
     )?;
