@@ -333,7 +333,7 @@ fn write_sn(dir: &Path, members: &[Member], outcomes: &[Outcome]) -> std::io::Re
     let d = 1.0 - c.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
     let theory: Vec<(f64, f64)> = pts
         .iter()
-        .filter(|_| c.specimen.is_plate())
+        .filter(|_| c.specimen.is_plate() && c.mesostructure.is_none())
         .filter_map(|(_, s)| {
             let n = match c.loading.control {
                 crate::model::boundary::Control::Strain => {

@@ -69,8 +69,9 @@ pub fn run_plots(
     let lattice = |f: fn(&HistoryRow) -> f64| -> Vec<(f64, f64)> {
         history.iter().map(|r| (r.cycle as f64, f(r))).collect()
     };
-    // The homogeneous theory is of constant amplitude.
-    let theory_curve = if cracked || case.loading.schedule.is_some() {
+    // The homogeneous theory is of constant amplitude and one material.
+    let theory_curve = if cracked || case.loading.schedule.is_some() || case.mesostructure.is_some()
+    {
         None
     } else {
         l2r_curve(case, n_max)
