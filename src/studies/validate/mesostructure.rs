@@ -115,3 +115,115 @@ pub fn two_phase_modulus(diameters: &[f64]) -> Vec<Check> {
     ));
     checks
 }
+
+/// The centre-cracked plate (a0 = 10 mm, d = 2 mm, the article's Paris law)
+/// with aggregates of 4-12 mm at 30 % of the area, 3 × the matrix's E, 1/100
+/// of its damage C and 1/10 of its Paris c, an ITZ four times as
+/// damageable, placed from `seed`.
+pub fn cracked_plate_with_aggregates(seed: u64) -> Case {
+    let mut case = crate::studies::fixtures::centre_cracked_plate(0.010, 0.002);
+    case.paris = Some(crate::studies::fixtures::ARTICLE_PARIS);
+    case.stop.crack_length = Some(0.020);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 2000;
+    case.mesostructure = Some(Mesostructure {
+        seed,
+        fields: Vec::new(),
+        aggregates: Some(AggregateSpec {
+            fraction: 0.3,
+            min_size: 0.004,
+            max_size: 0.012,
+            phase: PhaseFactors {
+                young: 3.0,
+                damage_c: 0.01,
+                paris_c: 0.1,
+            },
+            itz: PhaseFactors {
+                young: 1.0,
+                damage_c: 4.0,
+                paris_c: 1.0,
+            },
+        }),
+    });
+    case
+}
+
+/// Crack growth through aggregates over `seeds` (info): the cycles to
+/// a = 20 mm (mean, std of ln N), the share of the ruptures off the crack's
+/// row gap, and their RMS distance from it, in d.
+pub fn crack_through_aggregates(seeds: &[u64]) -> Vec<Check> {
+    let d = 0.002;
+    let mut lives = Vec::new();
+    let (mut off, mut offset) = (Vec::new(), Vec::new());
+    for &seed in seeds {
+        let case = cracked_plate_with_aggregates(seed);
+        let model = crate::model::Model::from_case(&case)
+            .unwrap_or_else(|e| unreachable!("the validation case builds: {e}"));
+        let result = super::simulate(&case);
+        let line = model.crack;
+        let l = &model.lattice;
+        let gap_y = 0.5
+            * (l.particles.y[l.row(line.lower as usize)[0].idx()]
+                + l.particles.y[l.row(line.lower as usize + 1)[0].idx()]);
+        if let Some(row) = result
+            .history
+            .iter()
+            .find(|r| r.crack_length >= 0.020 - 1e-9)
+        {
+            lives.push(row.cycle as f64);
+        }
+        let n = result.ruptures.len().max(1) as f64;
+        off.push(
+            result
+                .ruptures
+                .iter()
+                .filter(|e| (e.y - gap_y).abs() > 1e-9)
+                .count() as f64
+                / n,
+        );
+        offset.push(
+            (result
+                .ruptures
+                .iter()
+                .map(|e| ((e.y - gap_y) / d).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt(),
+        );
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let ln: Vec<f64> = lives.iter().map(|n| n.ln()).collect();
+    let std_ln =
+        (ln.iter().map(|x| (x - mean(&ln)).powi(2)).sum::<f64>() / (ln.len() as f64 - 1.0)).sqrt();
+    let label = format!(
+        "crack through aggregates (30 %, a0 = 10 mm, d = 2 mm), {} seeds",
+        seeds.len()
+    );
+    let paris = theory::paris_cycles(3e-10, 1.03, 1.25e6, 0.080, 0.010, 0.020);
+    vec![
+        Check::info(
+            format!("{label}: mean cycles to a = 20 mm (theory: Paris-Tada, homogeneous)"),
+            mean(&lives),
+            paris,
+            format!("{} of {} reached it", lives.len(), seeds.len()),
+        ),
+        Check::info(
+            format!("{label}: std of ln N to a = 20 mm"),
+            std_ln,
+            f64::NAN,
+            "",
+        ),
+        Check::info(
+            format!("{label}: share of the ruptures off the crack's row gap (mean)"),
+            mean(&off),
+            0.0,
+            "0 for the homogeneous plate",
+        ),
+        Check::info(
+            format!("{label}: RMS distance of the ruptures from the row gap, d (mean)"),
+            mean(&offset),
+            0.0,
+            "",
+        ),
+    ]
+}

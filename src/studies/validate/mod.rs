@@ -321,6 +321,9 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         }));
         entries.push(Box::new(|| load_spread(0.010, 0.001, &[0.99, 1.0, 1.01])));
         entries.push(Box::new(|| specimens::notched_beam_kcal(0.001, 0.08)));
+        entries.push(Box::new(|| {
+            mesostructure::crack_through_aggregates(&[1, 2, 3, 4, 5, 6, 7, 8])
+        }));
     }
     let _ = writeln!(
         out,
