@@ -81,29 +81,46 @@ fn a_run_with_fields_resumes_to_the_same_files() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The d = 4 mm plate with a lognormal damage.c field of cov 0.5 and
+/// correlation length `length`, swept over `vary` into a fresh folder
+/// named by `tag`: the members, their outcomes and the folder.
+fn damage_sweep(
+    length: f64,
+    vary: &[demfat::studies::sweep::Vary],
+    tag: &str,
+) -> (
+    Vec<demfat::studies::sweep::Member>,
+    Vec<demfat::studies::sweep::Outcome>,
+    std::path::PathBuf,
+) {
+    use demfat::studies::sweep::{members, run};
+    let text = plate_with(
+        0.004,
+        &format!("seed = 0\n{}", field("damage.c", "lognormal", 0.5, length)),
+    );
+    let all = members(&text, vary).unwrap();
+    let dir = std::env::temp_dir().join(format!("demfat-meso-{tag}-{}", std::process::id()));
+    let outcomes = run(
+        &all,
+        vary,
+        &dir,
+        None,
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .unwrap();
+    (all, outcomes, dir)
+}
+
 #[test]
 fn a_uniform_damage_factor_carries_its_scatter_to_the_lives() {
     // SPEC §11's exact check: with ℓ = 100 × the plate, the C factor is
     // uniform over it, N_f ∝ 1/factor, so over 200 seeds std(ln N_f) is
     // the factor's σ_ln = sqrt(ln(1 + 0.5²)) = 0.4724, within 0.05.
     use demfat::studies::scatter::lives;
-    use demfat::studies::sweep::{members, run, Vary};
-    let text = plate_with(
-        0.004,
-        &format!("seed = 0\n{}", field("damage.c", "lognormal", 0.5, 8.0)),
-    );
+    use demfat::studies::sweep::Vary;
     let vary = vec![Vary::parse("mesostructure.seed=1..200").unwrap()];
     assert_eq!(vary[0].values.len(), 200);
-    let all = members(&text, &vary).unwrap();
-    let dir = std::env::temp_dir().join(format!("demfat-meso-scatter-{}", std::process::id()));
-    let outcomes = run(
-        &all,
-        &vary,
-        &dir,
-        None,
-        &std::sync::atomic::AtomicBool::new(false),
-    )
-    .unwrap();
+    let (all, outcomes, dir) = damage_sweep(8.0, &vary, "scatter");
     let groups = lives(&all, &vary, &outcomes);
     assert_eq!(groups.len(), 1);
     assert_eq!(groups[0].lives.len(), 200);
@@ -145,26 +162,13 @@ fn the_vtk_output_holds_the_factors() {
 
 #[test]
 fn a_sweep_over_seeds_and_amplitudes_draws_the_s_n_p_curves() {
-    use demfat::studies::sweep::{members, run, Vary};
-    let text = plate_with(
-        0.004,
-        &format!("seed = 0\n{}", field("damage.c", "lognormal", 0.5, 0.0)),
-    );
+    use demfat::studies::sweep::Vary;
     let vary = vec![
         Vary::parse("mesostructure.seed=1..4").unwrap(),
         Vary::parse("loading.amplitude=1.25e-4,1.5e-4").unwrap(),
     ];
-    let all = members(&text, &vary).unwrap();
+    let (all, _, dir) = damage_sweep(0.0, &vary, "snp");
     assert_eq!(all.len(), 8);
-    let dir = std::env::temp_dir().join(format!("demfat-meso-snp-{}", std::process::id()));
-    run(
-        &all,
-        &vary,
-        &dir,
-        None,
-        &std::sync::atomic::AtomicBool::new(false),
-    )
-    .unwrap();
     let lives = std::fs::read_to_string(dir.join("lives.csv")).unwrap();
     assert_eq!(lives.lines().count(), 3, "{lives}");
     assert!(lives.starts_with("loading.amplitude,members,lives,"));
