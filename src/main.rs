@@ -220,6 +220,14 @@ fn check(path: &std::path::Path, allow_large: bool) -> ExitCode {
                 model.lattice.contacts.len(),
                 model.initial_state().broken_count()
             );
+            if let Some(phase) = &model.factors.aggregate {
+                let inside = phase.iter().filter(|p| **p).count();
+                println!(
+                    "{}: aggregates: {inside} of the discs ({:.3} of them)",
+                    path.display(),
+                    inside as f64 / phase.len() as f64
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(e) => input_error(path, &e.to_string()),

@@ -193,3 +193,26 @@ fn two_phases_have_an_effective_modulus_inside_the_hashin_shtrikman_bounds() {
         2
     );
 }
+
+#[test]
+fn check_reports_the_aggregates_of_the_bundled_case() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_demfat"))
+        .args(["check", "cases/aggregate_plate.toml"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text.lines().last().unwrap();
+    assert!(line.contains(": aggregates: "), "{text}");
+    // The disc share is near the case's 40 %.
+    let share: f64 = line
+        .rsplit('(')
+        .next()
+        .unwrap()
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((share - 0.4).abs() < 0.02, "{line}");
+}
