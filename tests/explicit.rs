@@ -531,10 +531,16 @@ fn resolved_cycles_follow_the_explicit_damage() {
 /// The small plate at 250 Hz (ten times fewer steps a cycle) for `cycles`
 /// cycles, with the blocks `(cycles, scale of the amplitude)` if any.
 fn fast_small_plate(cycles: u64, blocks: &[(u64, f64)]) -> Case {
-    use demfat::model::schedule::{Block, Schedule};
     let mut case = bundled("explicit_small_plate.toml");
     case.loading.frequency = 250.0;
     case.stop.max_cycles = cycles;
+    with_scaled_blocks(case, blocks)
+}
+
+/// `case` with the blocks `(cycles, scale of its amplitude)` (none: as it
+/// is).
+fn with_scaled_blocks(mut case: Case, blocks: &[(u64, f64)]) -> Case {
+    use demfat::model::schedule::{Block, Schedule};
     if !blocks.is_empty() {
         let (ratio, reference) = (case.loading.ratio, case.loading.amplitude);
         case.loading.schedule = Some(Schedule {
@@ -557,31 +563,50 @@ fn fast_small_plate(cycles: u64, blocks: &[(u64, f64)]) -> Case {
 
 #[test]
 fn explicit_blocks_follow_the_constant_amplitude_runs() {
+    // Under imposed strain (the top row) and imposed stress (the platen's
+    // force, 3 MPa = E × 1e-4: below the stress at which the plate fails
+    // within the two cycles).
+    use demfat::model::boundary::Control;
     use demfat::studies::fixtures::simulate;
-    // One block at the reference: the plain run bit for bit.
-    let plain = simulate(&fast_small_plate(2, &[])).unwrap();
-    let one = simulate(&fast_small_plate(2, &[(100, 1.0)])).unwrap();
-    assert_eq!(plain.history.len(), one.history.len());
-    for (a, b) in plain.history.iter().zip(&one.history) {
-        let mut b = b.clone();
-        b.block = None;
-        assert_eq!(*a, b);
-    }
-    // A block at 0.8 × the reference: the motion at 0.8 × the reference
-    // displacements, the rows measured at the reference. The plain run at
-    // 0.8 × the amplitude, to rounding.
-    let mut quiet = fast_small_plate(2, &[]);
-    quiet.loading.amplitude *= 0.8;
-    let quiet = simulate(&quiet).unwrap();
-    let scaled = simulate(&fast_small_plate(2, &[(100, 0.8)])).unwrap();
-    for (a, b) in quiet.history.iter().zip(&scaled.history).skip(1) {
-        assert!(a.damage_max > 0.05, "{a:?}");
-        assert!(
-            (a.damage_max / b.damage_max - 1.0).abs() < 1e-9,
-            "{a:?} against {b:?}"
-        );
-        assert!((a.stiffness_ratio / b.stiffness_ratio - 1.0).abs() < 1e-9);
-        assert!((a.response / (0.8 * b.response) - 1.0).abs() < 1e-9);
+    for (control, amplitude) in [(Control::Strain, 2e-4), (Control::Stress, 3e6)] {
+        let small = |blocks: &[(u64, f64)], scale: f64| {
+            let mut c = fast_small_plate(2, &[]);
+            c.loading.control = control;
+            c.loading.amplitude = amplitude;
+            let mut c = with_scaled_blocks(c, blocks);
+            c.loading.amplitude *= scale;
+            c
+        };
+        // One block at the reference: the plain run bit for bit.
+        let plain = simulate(&small(&[], 1.0)).unwrap();
+        let one = simulate(&small(&[(100, 1.0)], 1.0)).unwrap();
+        assert_eq!(plain.history.len(), one.history.len());
+        for (a, b) in plain.history.iter().zip(&one.history) {
+            let mut b = b.clone();
+            b.block = None;
+            assert_eq!(*a, b, "{control:?}");
+        }
+        // A block at 0.8 × the reference: the motion at 0.8 × the
+        // reference displacements, the rows measured at the reference. The
+        // plain run at 0.8 × the amplitude, to rounding.
+        let quiet = simulate(&small(&[], 0.8)).unwrap();
+        let scaled = simulate(&small(&[(100, 0.8)], 1.0)).unwrap();
+        for (a, b) in quiet.history.iter().zip(&scaled.history).skip(1) {
+            assert!(a.damage_max > 0.05, "{control:?}: {a:?}");
+            assert!(
+                (a.damage_max / b.damage_max - 1.0).abs() < 1e-9,
+                "{control:?}: {a:?} against {b:?}"
+            );
+            assert!(
+                (a.stiffness_ratio / b.stiffness_ratio - 1.0).abs() < 1e-9,
+                "{control:?}: {} against {}, response {} against {}",
+                a.stiffness_ratio,
+                b.stiffness_ratio,
+                a.response,
+                b.response
+            );
+            assert!((a.response / (0.8 * b.response) - 1.0).abs() < 1e-9);
+        }
     }
 }
 
