@@ -1,6 +1,6 @@
 //! `[mesostructure]` keys (SPEC §11): the seed and the factor fields.
 
-use super::{raw, CaseError};
+use super::{positive, raw, CaseError};
 use crate::mesostructure::aggregates::{AggregateSpec, PhaseFactors};
 use crate::mesostructure::field::Distribution;
 use crate::mesostructure::{FieldSpec, Mesostructure, Parameter};
@@ -120,16 +120,6 @@ pub(super) fn mesostructure(
 /// Largest aggregate area fraction: random placement packs discs no denser.
 pub const MAX_FRACTION: f64 = 0.65;
 
-fn positive(key: &str, v: f64, what: &str) -> Result<f64, CaseError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CaseError(format!(
-            "key '{key}' = {v}: must be > 0 ({what})"
-        )))
-    }
-}
-
 fn aggregates(
     a: &raw::Aggregates,
     itz: Option<&raw::Itz>,
@@ -143,7 +133,7 @@ fn aggregates(
             a.fraction
         )));
     }
-    let min = positive(&key("min_size"), a.min_size, "m")?;
+    let min = positive(&key("min_size"), a.min_size)?;
     if min < 2.0 * matrix.diameter {
         return Err(CaseError(format!(
             "key '{}' = {min} m: below 2 d = {} m an aggregate holds too few discs: raise it or refine the lattice",
@@ -151,7 +141,7 @@ fn aggregates(
             2.0 * matrix.diameter
         )));
     }
-    let max = positive(&key("max_size"), a.max_size, "m")?;
+    let max = positive(&key("max_size"), a.max_size)?;
     if max < min {
         return Err(CaseError(format!(
             "key '{}' = {max} m: below min_size = {min} m",
@@ -174,15 +164,15 @@ fn aggregates(
         }
     }
     let young = match &a.material {
-        Some(m) => positive(&key("material.young"), m.young, "Pa")? / matrix.young,
+        Some(m) => positive(&key("material.young"), m.young)? / matrix.young,
         None => 1.0,
     };
     let damage_c = match &a.damage {
-        Some(d) => positive(&key("damage.c"), d.c, "the aggregates' damage C")? / matrix.damage_c,
+        Some(d) => positive(&key("damage.c"), d.c)? / matrix.damage_c,
         None => 1.0,
     };
     let paris_c = match (&a.paris, matrix.paris_c) {
-        (Some(p), Some(c)) => positive(&key("paris.c"), p.c, "the aggregates' Paris c")? / c,
+        (Some(p), Some(c)) => positive(&key("paris.c"), p.c)? / c,
         (Some(_), None) => {
             return Err(CaseError(format!(
                 "key '{}': the case has no [paris] table: add one or drop it",
@@ -192,11 +182,7 @@ fn aggregates(
         (None, _) => 1.0,
     };
     let factor = |name: &str, v: Option<f64>| match v {
-        Some(v) => positive(
-            &format!("mesostructure.itz.{name}"),
-            v,
-            "a factor on the matrix's value",
-        ),
+        Some(v) => positive(&format!("mesostructure.itz.{name}"), v),
         None => Ok(1.0),
     };
     let itz = PhaseFactors {

@@ -32,6 +32,12 @@ impl CrackLine {
         }
     }
 
+    /// y of the gap: midway between its two rows, m.
+    pub fn y(&self, lattice: &Lattice) -> f64 {
+        let y = |row: u32| lattice.particles.y[lattice.row(row as usize)[0].idx()];
+        0.5 * (y(self.lower) + y(self.lower + 1))
+    }
+
     /// Whether contact `c` crosses this gap.
     pub fn crosses(&self, lattice: &Lattice, c: ContactId) -> bool {
         let rows = &lattice.particles.row;

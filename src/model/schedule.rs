@@ -65,6 +65,18 @@ pub struct Block {
     pub life: Option<f64>,
 }
 
+impl Block {
+    /// The load of each of its cycles relative to the reference amplitude
+    /// `reference`.
+    pub fn load(&self, reference: f64) -> Load {
+        Load {
+            scale: self.amplitude / reference,
+            ratio: self.ratio,
+            weight: self.weight,
+        }
+    }
+}
+
 /// The cycles a history spent at one of its distinct loads.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LoadCycles {
@@ -172,18 +184,12 @@ impl Schedule {
 
     /// The load of cycle `n` (1-based).
     pub fn load_of(&self, n: u64) -> Load {
-        let b = &self.blocks[self.block_of(n)];
-        Load {
-            scale: b.amplitude / self.reference,
-            ratio: b.ratio,
-            weight: b.weight,
-        }
+        self.blocks[self.block_of(n)].load(self.reference)
     }
 
-    /// The cycles spent at each distinct load (in the order they first
-    /// run; rests left out) in the first `end` cycles of the history (the
-    /// last one fractional).
-    pub fn cycles_at_loads(&self, end: f64) -> Vec<LoadCycles> {
+    /// The cycles each block has run in the first `end` cycles of the
+    /// history (the last one fractional; capped at the history's end).
+    fn cycles_in_blocks(&self, end: f64) -> Vec<f64> {
         let end = match self.total() {
             Some(total) => end.min(total as f64),
             None => end,
@@ -192,14 +198,26 @@ impl Schedule {
         let pass = self.pass() as f64;
         let passes = (end / pass).floor();
         let mut within = end - passes * pass;
+        self.blocks
+            .iter()
+            .map(|b| {
+                let partial = within.min(b.cycles as f64);
+                within -= partial;
+                passes * b.cycles as f64 + partial
+            })
+            .collect()
+    }
+
+    /// The cycles spent at each distinct load (in the order they first
+    /// run; rests left out) in the first `end` cycles of the history (the
+    /// last one fractional).
+    pub fn cycles_at_loads(&self, end: f64) -> Vec<LoadCycles> {
         let mut out: Vec<LoadCycles> = Vec::new();
-        for b in &self.blocks {
-            let partial = within.min(b.cycles as f64);
-            within -= partial;
+        for (b, n) in self.blocks.iter().zip(self.cycles_in_blocks(end)) {
             if b.amplitude == 0.0 {
                 continue;
             }
-            let n = (passes * b.cycles as f64 + partial) * b.weight;
+            let n = n * b.weight;
             match out
                 .iter_mut()
                 .find(|l| l.amplitude == b.amplitude && l.ratio == b.ratio)
@@ -225,33 +243,11 @@ impl Schedule {
     /// is counted on it, so that a tip breaks after `Δa / (c ΔK_ref^m)` of
     /// it whatever the blocks between.
     pub fn paris_clock(&self, at: f64, m: f64, reference: LoadRatio) -> f64 {
-        let worth = |b: &Block| {
-            Load {
-                scale: b.amplitude / self.reference,
-                ratio: b.ratio,
-                weight: b.weight,
-            }
-            .paris_cycles(m, reference)
-        };
-        let at = match self.total() {
-            Some(total) => at.min(total as f64),
-            None => at,
-        }
-        .max(0.0);
-        let pass = self.pass() as f64;
-        let passes = (at / pass).floor();
-        let per_pass: f64 = self.blocks.iter().map(|b| b.cycles as f64 * worth(b)).sum();
-        let mut clock = passes * per_pass;
-        let mut within = at - passes * pass;
-        for b in &self.blocks {
-            let n = within.min(b.cycles as f64);
-            clock += n * worth(b);
-            within -= n;
-            if within <= 0.0 {
-                break;
-            }
-        }
-        clock
+        self.blocks
+            .iter()
+            .zip(self.cycles_in_blocks(at))
+            .map(|(b, n)| n * b.load(self.reference).paris_cycles(m, reference))
+            .sum()
     }
 
     /// The first block boundary after `completed` cycles: the number of

@@ -113,9 +113,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     let model = crate::model::Model::from_case(&case).expect("model");
     let line = model.crack;
     let dy = crate::lattice::row_spacing(d);
-    let gap_y = 0.5
-        * (model.lattice.particles.y[model.lattice.row(line.lower as usize)[0].idx()]
-            + model.lattice.particles.y[model.lattice.row(line.lower as usize + 1)[0].idx()]);
+    let gap_y = line.y(&model.lattice);
     let label = format!("crack growth a0 = {} mm, d = {}", a0 * 1e3, mm(d));
     let mut checks = Vec::new();
     // Path: every rupture within one row spacing of the crack's gap.

@@ -7,6 +7,7 @@ use crate::case::Case;
 use crate::mesostructure::aggregates::{AggregateSpec, PhaseFactors};
 use crate::mesostructure::Mesostructure;
 use crate::studies::fixtures::strain_plate;
+use crate::studies::scatter::LifeStats;
 use crate::theory;
 
 /// The uncracked plate under imposed strain at disc diameter `d` with
@@ -153,24 +154,24 @@ pub fn cracked_plate_with_aggregates(seed: u64) -> Case {
 /// row gap, and their RMS distance from it, in d.
 pub fn crack_through_aggregates(seeds: &[u64]) -> Vec<Check> {
     let d = 0.002;
-    let mut lives = Vec::new();
+    let mut lives = LifeStats {
+        values: Vec::new(),
+        members: seeds.len(),
+        lives: Vec::new(),
+    };
     let (mut off, mut offset) = (Vec::new(), Vec::new());
     for &seed in seeds {
         let case = cracked_plate_with_aggregates(seed);
         let model = crate::model::Model::from_case(&case)
             .unwrap_or_else(|e| unreachable!("the validation case builds: {e}"));
         let result = super::simulate(&case);
-        let line = model.crack;
-        let l = &model.lattice;
-        let gap_y = 0.5
-            * (l.particles.y[l.row(line.lower as usize)[0].idx()]
-                + l.particles.y[l.row(line.lower as usize + 1)[0].idx()]);
+        let gap_y = model.crack.y(&model.lattice);
         if let Some(row) = result
             .history
             .iter()
             .find(|r| r.crack_length >= 0.020 - 1e-9)
         {
-            lives.push(row.cycle as f64);
+            lives.lives.push(row.cycle as f64);
         }
         let n = result.ruptures.len().max(1) as f64;
         off.push(
@@ -192,9 +193,6 @@ pub fn crack_through_aggregates(seeds: &[u64]) -> Vec<Check> {
         );
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let ln: Vec<f64> = lives.iter().map(|n| n.ln()).collect();
-    let std_ln =
-        (ln.iter().map(|x| (x - mean(&ln)).powi(2)).sum::<f64>() / (ln.len() as f64 - 1.0)).sqrt();
     let label = format!(
         "crack through aggregates (30 %, a0 = 10 mm, d = 2 mm), {} seeds",
         seeds.len()
@@ -203,13 +201,13 @@ pub fn crack_through_aggregates(seeds: &[u64]) -> Vec<Check> {
     vec![
         Check::info(
             format!("{label}: mean cycles to a = 20 mm (theory: Paris-Tada, homogeneous)"),
-            mean(&lives),
+            lives.mean(),
             paris,
-            format!("{} of {} reached it", lives.len(), seeds.len()),
+            format!("{} of {} reached it", lives.lives.len(), seeds.len()),
         ),
         Check::info(
             format!("{label}: std of ln N to a = 20 mm"),
-            std_ln,
+            lives.std_ln(),
             f64::NAN,
             "",
         ),
