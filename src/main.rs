@@ -318,15 +318,8 @@ fn sweep(
         Ok(t) => t,
         Err(e) => return input_error(path, &format!("cannot read the case file: {e}")),
     };
-    let vary: Vec<sweep::Vary> = match vary.iter().map(|v| sweep::Vary::parse(v)).collect() {
-        Ok(v) => v,
-        Err(e) => return input_error(path, &e),
-    };
-    if let Err(e) = Case::from_toml(&text) {
-        return input_error(path, &e.to_string());
-    }
-    let members = match sweep::members(&text, &vary) {
-        Ok(m) => m,
+    let (vary, members) = match sweep::plan(&text, vary) {
+        Ok(p) => p,
         Err(e) => return input_error(path, &e),
     };
     let interrupt = Arc::new(AtomicBool::new(false));
@@ -371,15 +364,29 @@ fn sweep(
 }
 
 fn kcal(path: &std::path::Path, out: &std::path::Path) -> ExitCode {
-    use demfat::studies::kcal;
+    use demfat::studies::kcal::{Calibration, KcalError};
     let case = match Case::from_file(path) {
         Ok(c) => c,
         Err(e) => return input_error(path, &e.to_string()),
     };
-    let file = out.join("kcal.csv");
-    if case.specimen.cuts.is_empty() {
-        kcal_outcome(path, out, kcal::calibrate(&case), |rows| {
-            kcal::write_kcal(&file, rows)?;
+    let calibration = match Calibration::of(&case) {
+        Ok(c) => c,
+        Err(KcalError::Input(msg)) => return input_error(path, &msg),
+        Err(e) => {
+            eprintln!("error: {}: {}", path.display(), e);
+            return ExitCode::from(1);
+        }
+    };
+    if let Err(e) = calibration.write(&out.join("kcal.csv")) {
+        eprintln!(
+            "error: {}: cannot write to the output folder: {}",
+            out.display(),
+            e
+        );
+        return ExitCode::from(1);
+    }
+    match &calibration {
+        Calibration::Crack(rows) => {
             for r in rows {
                 println!(
                     "a = {:7.4} m  K = {:.4e} Pa m^0.5  K/K_Tada = {:.4}",
@@ -388,47 +395,15 @@ fn kcal(path: &std::path::Path, out: &std::path::Path) -> ExitCode {
                     r.k_lattice / r.k_tada
                 );
             }
-            Ok(())
-        })
-    } else {
-        kcal_outcome(path, out, kcal::calibrate_cut(&case), |rows| {
-            kcal::write_cut_kcal(&file, rows)?;
+        }
+        Calibration::Cut(rows) => {
             for r in rows {
                 let ratio = r.k_reference.map_or(String::new(), |k| {
                     format!("  K/K_E399 = {:.4}", r.k_lattice / k)
                 });
                 println!("a = {:7.4} m  K = {:.4e} Pa m^0.5{ratio}", r.a, r.k_lattice);
             }
-            Ok(())
-        })
-    }
-}
-
-/// The exit of `demfat kcal`: the calibration's error, or its rows written
-/// and printed by `write`.
-fn kcal_outcome<R>(
-    path: &std::path::Path,
-    out: &std::path::Path,
-    rows: Result<Vec<R>, demfat::studies::kcal::KcalError>,
-    write: impl FnOnce(&[R]) -> std::io::Result<()>,
-) -> ExitCode {
-    let rows = match rows {
-        Ok(rows) => rows,
-        Err(demfat::studies::kcal::KcalError::Input(msg)) => return input_error(path, &msg),
-        Err(e) => {
-            eprintln!("error: {}: {}", path.display(), e);
-            return ExitCode::from(1);
-        }
-    };
-    match write(&rows) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!(
-                "error: {}: cannot write to the output folder: {}",
-                out.display(),
-                e
-            );
-            ExitCode::from(1)
         }
     }
+    ExitCode::SUCCESS
 }

@@ -224,29 +224,48 @@ impl Observer for HistoryCsv {
     }
 }
 
-/// A progress bar on the terminal (stderr): cycle, cycles/s, ETA against
-/// `stop.max_cycles`, stiffness ratio, crack length. Hidden when stderr is
-/// not a terminal.
+/// Progress on stderr: cycle, cycles/s, ETA against `stop.max_cycles`,
+/// stiffness ratio, crack length. A bar on a terminal; elsewhere (a
+/// notebook, a log file) a plain line every [`Progress::LINE_SECONDS`]
+/// and one at the end.
 pub struct Progress {
-    bar: indicatif::ProgressBar,
+    bar: Option<indicatif::ProgressBar>,
     /// The message of the last row.
     last: String,
+    /// Plain lines: the run's start, when the last line was written, the
+    /// last row's cycle, and `stop.max_cycles`.
+    plain: (std::time::Instant, std::time::Instant, u64, u64),
 }
 
 impl Progress {
+    /// Seconds between two plain progress lines.
+    pub const LINE_SECONDS: f64 = 2.0;
+
     /// Progress towards `max_cycles`.
     pub fn new(max_cycles: u64) -> Self {
-        let bar = indicatif::ProgressBar::new(max_cycles);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} cycle {pos}/{len}  {per_sec}  ETA {eta}  {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
+        let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+            let bar = indicatif::ProgressBar::new(max_cycles);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:30} cycle {pos}/{len}  {per_sec}  ETA {eta}  {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        });
+        let now = std::time::Instant::now();
         Self {
             bar,
             last: String::new(),
+            plain: (now, now, 0, max_cycles),
         }
+    }
+
+    fn line(&mut self) {
+        let (start, _, cycle, max) = self.plain;
+        let rate = cycle as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        eprintln!("cycle {cycle}/{max}  {rate:.1} cycles/s  {}", self.last);
+        self.plain.1 = std::time::Instant::now();
     }
 }
 
@@ -258,28 +277,40 @@ impl Observer for Progress {
         _: &DamageState,
         _: &Peak,
     ) -> std::io::Result<()> {
-        self.bar.set_position(row.cycle);
         self.last = format!(
             "stiffness {:.4}  crack {:.1} mm  solves {}",
             row.stiffness_ratio,
             row.crack_length * 1e3,
             row.solves
         );
-        self.bar.set_message(self.last.clone());
+        self.plain.2 = row.cycle;
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(row.cycle);
+                bar.set_message(self.last.clone());
+            }
+            None if self.plain.1.elapsed().as_secs_f64() >= Self::LINE_SECONDS => self.line(),
+            None => {}
+        }
         Ok(())
     }
 
     fn finish(&mut self, _: &Model) -> std::io::Result<()> {
-        self.bar.abandon();
+        match &self.bar {
+            Some(bar) => bar.abandon(),
+            None => self.line(),
+        }
         Ok(())
     }
 
     fn within_cycle(&mut self, cycle: u64, fraction: f64) {
-        self.bar.set_message(format!(
-            "{}  (cycle {cycle}: {:.0} %)",
-            self.last,
-            100.0 * fraction
-        ));
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!(
+                "{}  (cycle {cycle}: {:.0} %)",
+                self.last,
+                100.0 * fraction
+            ));
+        }
     }
 }
 

@@ -39,6 +39,35 @@ pub enum KcalError {
     Solve(#[from] SolveError),
 }
 
+/// A calibration as `demfat kcal` runs it: the centre crack's, or the
+/// first cut's when the case has cuts.
+#[derive(Clone, Debug)]
+pub enum Calibration {
+    /// [`calibrate`]'s rows.
+    Crack(Vec<KcalRow>),
+    /// [`calibrate_cut`]'s rows.
+    Cut(Vec<CutKcalRow>),
+}
+
+impl Calibration {
+    /// Calibrates the case's crack, or its first cut.
+    pub fn of(case: &Case) -> Result<Self, KcalError> {
+        Ok(if case.specimen.cuts.is_empty() {
+            Self::Crack(calibrate(case)?)
+        } else {
+            Self::Cut(calibrate_cut(case)?)
+        })
+    }
+
+    /// Writes `kcal.csv` ([`write_kcal`] or [`write_cut_kcal`]).
+    pub fn write(&self, path: &std::path::Path) -> std::io::Result<()> {
+        match self {
+            Self::Crack(rows) => write_kcal(path, rows),
+            Self::Cut(rows) => write_cut_kcal(path, rows),
+        }
+    }
+}
+
 /// Calibrates K for crack lengths from the case's a0 to `0.8 W/2`.
 pub fn calibrate(case: &Case) -> Result<Vec<KcalRow>, KcalError> {
     let Some(a0) = case.geometry.crack_half_length else {

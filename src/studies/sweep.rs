@@ -102,6 +102,19 @@ pub struct Member {
     pub folder: String,
 }
 
+/// The varied keys and the members of a sweep of the case file text `text`
+/// with the `--vary` arguments `vary`: the base case validated first, then
+/// every member (the error is one line naming the key or the member).
+pub fn plan(text: &str, vary: &[String]) -> Result<(Vec<Vary>, Vec<Member>), String> {
+    let vary: Vec<Vary> = vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<_, _>>()?;
+    Case::from_toml(text).map_err(|e| e.to_string())?;
+    let members = members(text, &vary)?;
+    Ok((vary, members))
+}
+
 /// The product of the varied values applied to the case file text `text`,
 /// each validated (the error names the member and the key).
 pub fn members(text: &str, vary: &[Vary]) -> Result<Vec<Member>, String> {
