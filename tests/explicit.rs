@@ -433,7 +433,7 @@ fn explicit_vtk_tips_follow_the_tip_rule() {
                 y[c] + gained
             })
             .collect();
-        let rate_d = Growth::damage_rates(&model.l2r, &state.damage, &after, 1);
+        let rate_d = Growth::damage_rates(|c| model.l2r_of(c), &state.damage, &after, 1);
         let expected: Vec<bool> = (0..y.len())
             .map(|c| {
                 !state.broken[c]

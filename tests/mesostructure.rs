@@ -216,3 +216,77 @@ fn check_reports_the_aggregates_of_the_bundled_case() {
         .unwrap();
     assert!((share - 0.4).abs() < 0.02, "{line}");
 }
+
+/// The damage field after the first held cycle of the bundled aggregate
+/// plate, its `[mesostructure.aggregates.damage]` keys given by `law`
+/// (α and β lines, or nothing): (contact, D) rows of the snapshot, and
+/// which contacts join two aggregate discs.
+fn aggregate_first_cycle(law: &str) -> (Vec<f64>, Vec<bool>) {
+    let text = std::fs::read_to_string("cases/aggregate_plate.toml")
+        .unwrap()
+        .replace("damage.c = 5e14", &format!("damage.c = 5e14\n{law}"))
+        .replace("plots = true", "plots = false\nsnapshots = [1]")
+        .replace("jump = true", "jump = false")
+        .replace("max_cycles = 350", "max_cycles = 1");
+    let case = Case::from_toml(&text).unwrap();
+    let dir = std::env::temp_dir().join(format!(
+        "demfat-phase-law-{}-{}",
+        std::process::id(),
+        law.len()
+    ));
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let opts = demfat::RunOptions {
+        out: Some(&dir),
+        progress: false,
+        interrupt: &interrupt,
+        resume: false,
+        threads: Some(1),
+        allow_large: false,
+    };
+    let (model, _) = demfat::run_case(&case, &opts).unwrap();
+    let mut rows = csv::Reader::from_path(dir.join("damage_000001.csv")).unwrap();
+    let damage: Vec<f64> = rows
+        .records()
+        .map(|r| r.unwrap()[3].parse().unwrap())
+        .collect();
+    let inside = model.factors.aggregate_contacts(&model.lattice).unwrap();
+    assert_eq!(damage.len(), inside.len());
+    (damage, inside)
+}
+
+#[test]
+fn aggregates_follow_their_own_damage_law() {
+    let (matrix, inside) = aggregate_first_cycle("");
+    let aggregate_contacts = inside.iter().filter(|i| **i).count();
+    assert!(aggregate_contacts > 1000, "{aggregate_contacts}");
+    // Giving the matrix's own α and β changes nothing.
+    let (same, _) = aggregate_first_cycle("damage.alpha = -2.25\ndamage.beta = 4.0");
+    assert_eq!(same, matrix);
+    // The first cycle is held at the undamaged solve, so every contact
+    // gains the same Y = D^(1-α)/(1-α) in both runs: the matrix's contacts
+    // keep their D, and an aggregate's reaches D = ((1-α_a) Y)^(1/(1-α_a)).
+    let (alpha_m, alpha_a) = (-2.25f64, -1.0f64);
+    let (own, _) = aggregate_first_cycle("damage.alpha = -1.0");
+    let mut checked = 0;
+    for c in 0..own.len() {
+        if !inside[c] {
+            assert_eq!(own[c], matrix[c], "contact {c}");
+            continue;
+        }
+        let y = matrix[c].powf(1.0 - alpha_m) / (1.0 - alpha_m);
+        let expected = ((1.0 - alpha_a) * y).powf(1.0 / (1.0 - alpha_a)).min(1.0);
+        assert!(
+            (own[c] - expected).abs() <= 1e-12 + 1e-9 * expected,
+            "contact {c}: {} against {expected}",
+            own[c]
+        );
+        if expected > 1e-4 {
+            checked += 1;
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+    // Their own β changes their damage and no other.
+    let (beta, _) = aggregate_first_cycle("damage.beta = 3.0");
+    assert!((0..beta.len()).all(|c| inside[c] || beta[c] == matrix[c]));
+    assert!((0..beta.len()).any(|c| inside[c] && beta[c] != matrix[c]));
+}

@@ -33,6 +33,22 @@ impl Model {
                 .map_err(CaseError)?,
             None => Default::default(),
         };
+        // The aggregates' own α and β, where the case gives them.
+        let phase_law = case
+            .mesostructure
+            .as_ref()
+            .and_then(|m| m.aggregates.as_ref())
+            .filter(|a| a.alpha.is_some() || a.beta.is_some())
+            .and_then(|a| {
+                Some(crate::model::PhaseLaw {
+                    l2r: crate::laws::damage::L2r {
+                        alpha: a.alpha.unwrap_or(case.damage.alpha),
+                        beta: a.beta.unwrap_or(case.damage.beta),
+                        c: case.damage.c,
+                    },
+                    contacts: factors.aggregate_contacts(&lattice)?,
+                })
+            });
         Ok(Self {
             pair_geometry: PairGeometry::new(&lattice),
             crack: CrackLine::centre(&lattice, case.geometry.width),
@@ -43,6 +59,7 @@ impl Model {
             thickness,
             law,
             l2r: case.damage,
+            phase_law,
             ratio: case.loading.ratio,
             // The families every cut runs on (cuts in several directions:
             // their union).

@@ -167,10 +167,28 @@ fn aggregates(
         Some(m) => positive(&key("material.young"), m.young)? / matrix.young,
         None => 1.0,
     };
-    let damage_c = match &a.damage {
-        Some(d) => positive(&key("damage.c"), d.c)? / matrix.damage_c,
+    let damage_c = match a.damage.as_ref().and_then(|d| d.c) {
+        Some(c) => positive(&key("damage.c"), c)? / matrix.damage_c,
         None => 1.0,
     };
+    let alpha = a.damage.as_ref().and_then(|d| d.alpha);
+    if let Some(alpha) = alpha {
+        if !(alpha.is_finite() && alpha < 1.0) {
+            return Err(CaseError(format!(
+                "key '{}' = {alpha}: must be < 1 (the L2R law is integrated in Y = D^(1-alpha)/(1-alpha))",
+                key("damage.alpha")
+            )));
+        }
+    }
+    let beta = a.damage.as_ref().and_then(|d| d.beta);
+    if let Some(beta) = beta {
+        if !(beta.is_finite() && beta > -1.0) {
+            return Err(CaseError(format!(
+                "key '{}' = {beta}: must be > -1",
+                key("damage.beta")
+            )));
+        }
+    }
     let paris_c = match (&a.paris, matrix.paris_c) {
         (Some(p), Some(c)) => positive(&key("paris.c"), p.c)? / c,
         (Some(_), None) => {
@@ -199,6 +217,8 @@ fn aggregates(
             damage_c,
             paris_c,
         },
+        alpha,
+        beta,
         itz,
     })
 }

@@ -255,7 +255,7 @@ pub struct Aggregates {
     pub max_size: f64,
     pub grading: Option<String>,
     pub material: Option<AggregateMaterial>,
-    pub damage: Option<AggregateC>,
+    pub damage: Option<AggregateDamage>,
     pub paris: Option<AggregateC>,
 }
 
@@ -266,7 +266,17 @@ pub struct AggregateMaterial {
     pub young: f64,
 }
 
-/// `[mesostructure.aggregates.damage]` and `[...paris]`: the phase's C or c.
+/// `[mesostructure.aggregates.damage]`: the phase's L2R parameters (each
+/// the matrix's when left out).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AggregateDamage {
+    pub c: Option<f64>,
+    pub alpha: Option<f64>,
+    pub beta: Option<f64>,
+}
+
+/// `[mesostructure.aggregates.paris]`: the phase's Paris c.
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct AggregateC {

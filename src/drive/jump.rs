@@ -48,14 +48,13 @@ pub struct Jump {
 }
 
 /// Chooses the jump from the state, the rates `dY/dN` and the cycles left.
-pub fn choose(
-    law: &L2r,
+pub fn choose<'a>(
+    law: impl Fn(usize) -> &'a L2r,
     state: &DamageState,
     rates: &[f64],
     params: &JumpParams,
     remaining: u64,
 ) -> Jump {
-    let y_fail = law.y_at_failure();
     let mut best = Jump {
         cycles: remaining.max(1),
         controlling: None,
@@ -69,7 +68,7 @@ pub fn choose(
         if state.broken[c] || rate <= 0.0 || state.damage[c] >= 1.0 {
             continue;
         }
-        let y = state.y[c];
+        let (law, y) = (law(c), state.y[c]);
         let target = state.damage[c] + params.damage_tolerance;
         if target < 1.0 {
             let n = (law.y_of_damage(target) - y) / rate;
@@ -78,7 +77,7 @@ pub fn choose(
                 accuracy_contact = Some(ContactId::from_usize(c));
             }
         }
-        let to_fail = ((y_fail - y) / rate).ceil().max(1.0);
+        let to_fail = ((law.y_at_failure() - y) / rate).ceil().max(1.0);
         let to_fail = if to_fail >= u64::MAX as f64 {
             u64::MAX
         } else {
@@ -125,7 +124,7 @@ mod tests {
         let mut s = DamageState::undamaged(2);
         s.set_y(&LAW, 0, LAW.y_of_damage(0.3));
         let rate = 3.0517578125e-4;
-        let j = choose(&LAW, &s, &[rate, 0.0], &JumpParams::default(), 1000);
+        let j = choose(|_| &LAW, &s, &[rate, 0.0], &JumpParams::default(), 1000);
         let expect = ((LAW.y_of_damage(0.32) - LAW.y_of_damage(0.3)) / rate).floor() as u64;
         assert_eq!(j.cycles, expect);
         assert_eq!(j.controlling, Some(ContactId(0)));
@@ -137,11 +136,11 @@ mod tests {
         let mut s = DamageState::undamaged(1);
         s.set_y(&LAW, 0, LAW.y_of_damage(0.99));
         let rate = (LAW.y_at_failure() - s.y[0]) / 2.5;
-        let j = choose(&LAW, &s, &[rate], &JumpParams::default(), 1000);
+        let j = choose(|_| &LAW, &s, &[rate], &JumpParams::default(), 1000);
         assert_eq!(j.cycles, 3);
         assert!(j.lands_on_failure);
         let j = choose(
-            &LAW,
+            |_| &LAW,
             &DamageState::undamaged(1),
             &[1e-12],
             &JumpParams::default(),
@@ -153,7 +152,7 @@ mod tests {
     #[test]
     fn at_least_one_cycle() {
         let s = DamageState::undamaged(1);
-        let j = choose(&LAW, &s, &[1.0], &JumpParams::default(), 100);
+        let j = choose(|_| &LAW, &s, &[1.0], &JumpParams::default(), 100);
         assert_eq!(j.cycles, 1);
     }
 }

@@ -159,7 +159,6 @@ impl QuasiStaticStepper {
         peak: &Peak,
         request: &mut StepRequest,
     ) -> Result<Option<(DamageState, Peak)>, RunError> {
-        let l2r = &model.l2r;
         let intact =
             |c: usize| !state.broken[c] && state.damage[c] < 1.0 && model.specimen.damages(c);
         // The largest ΔD of the held cycle, which sets the load steps (not
@@ -169,7 +168,7 @@ impl QuasiStaticStepper {
             WithinCycle::Resolved => self.substeps.count(
                 (0..state.y.len())
                     .filter(|&c| intact(c))
-                    .map(|c| l2r.damage(state.y[c] + peak.rates[c]) - state.damage[c])
+                    .map(|c| model.l2r_of(c).damage(state.y[c] + peak.rates[c]) - state.damage[c])
                     .fold(0.0, f64::max),
             ),
         };
@@ -178,7 +177,7 @@ impl QuasiStaticStepper {
         if steps == 1 {
             // The damage held at its start-of-cycle value.
             for c in 0..next.y.len() {
-                next.set_y(l2r, c, state.y[c] + peak.rates[c]);
+                next.set_y(model.l2r_of(c), c, state.y[c] + peak.rates[c]);
             }
             let end = self.evaluate(model, &next)?;
             return Ok(Some((next, end)));
@@ -194,20 +193,25 @@ impl QuasiStaticStepper {
                 let y = next.y[c]
                     + weight
                         * model.damage_factor(c)
-                        * l2r.rise(0.0, -r * scale * peak.strains.minus[c]);
-                next.set_y(l2r, c, y);
+                        * model
+                            .l2r_of(c)
+                            .rise(0.0, -r * scale * peak.strains.minus[c]);
+                next.set_y(model.l2r_of(c), c, y);
             }
         }
         // The rise from λ = max(R, 0) to 1 in load steps of `x = λ^(β+1)`:
         // the first `1/steps` of the rise, then each step scaled by the
         // tolerance over the largest ΔD the last one gave.
-        let p = l2r.beta + 1.0;
+        // (The load steps are placed in the matrix law's x; each contact
+        // integrates its own law's rise between them.)
+        let p = model.l2r.beta + 1.0;
         let lo = r.max(0.0);
         let mut previous: Vec<f64> = peak
             .strains
             .plus
             .iter()
-            .map(|e| l2r.strain_power(lo * scale * e))
+            .enumerate()
+            .map(|(c, e)| model.l2r_of(c).strain_power(lo * scale * e))
             .collect();
         let (mut x, mut h) = (lo.powf(p), (1.0 - lo.powf(p)) / steps as f64);
         let mut solved: Option<Peak> = None;
@@ -235,12 +239,13 @@ impl QuasiStaticStepper {
                 if next.broken[c] || next.damage[c] >= 1.0 || !model.specimen.damages(c) {
                     continue;
                 }
-                let e = l2r.strain_power(lambda * scale * plus[c]);
+                let law = model.l2r_of(c);
+                let e = law.strain_power(lambda * scale * plus[c]);
                 if e > previous[c] {
                     let before = next.damage[c];
                     let y = next.y[c]
-                        + weight * model.damage_factor(c) * l2r.rise_of_powers(previous[c], e);
-                    next.set_y(l2r, c, y);
+                        + weight * model.damage_factor(c) * law.rise_of_powers(previous[c], e);
+                    next.set_y(law, c, y);
                     if !reset[c] {
                         largest = largest.max(next.damage[c] - before);
                     }
@@ -267,12 +272,13 @@ impl QuasiStaticStepper {
                 if raised.broken[c] || raised.damage[c] >= 1.0 || !model.specimen.damages(c) {
                     continue;
                 }
-                let e = l2r.strain_power(scale * end.strains.plus[c]);
+                let law = model.l2r_of(c);
+                let e = law.strain_power(scale * end.strains.plus[c]);
                 if e > previous[c] {
                     let before = raised.damage[c];
                     let y = raised.y[c]
-                        + weight * model.damage_factor(c) * l2r.rise_of_powers(previous[c], e);
-                    raised.set_y(l2r, c, y);
+                        + weight * model.damage_factor(c) * law.rise_of_powers(previous[c], e);
+                    raised.set_y(law, c, y);
                     if !reset[c] {
                         largest = largest.max(raised.damage[c] - before);
                     }
@@ -396,7 +402,6 @@ impl QuasiStaticStepper {
         choice: jump::Jump,
         params: &JumpParams,
     ) -> Result<(DamageState, Peak, u64), SolveError> {
-        let l2r = &model.l2r;
         let y0 = &peak.rates;
         let mut cycles = choice.cycles;
         loop {
@@ -410,7 +415,7 @@ impl QuasiStaticStepper {
                     }
                     None => y0[c],
                 };
-                next.set_y(l2r, c, state.y[c] + (h * slope).max(0.0));
+                next.set_y(model.l2r_of(c), c, state.y[c] + (h * slope).max(0.0));
             }
             let end = self.evaluate(model, &next)?;
             if cycles > 1 {
@@ -497,12 +502,17 @@ impl Stepper for QuasiStaticStepper {
         if self.load.is_some_and(|l| l.scale == 0.0) {
             return Ok(Advance::Cycles(request.remaining));
         }
-        let l2r = &model.l2r;
         let choice = self
             .jump
             .map(|p| {
                 (
-                    jump::choose(l2r, state, &peak.rates, &p, request.remaining),
+                    jump::choose(
+                        |c| model.l2r_of(c),
+                        state,
+                        &peak.rates,
+                        &p,
+                        request.remaining,
+                    ),
                     p,
                 )
             })

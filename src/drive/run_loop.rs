@@ -285,7 +285,7 @@ pub fn run<S: Stepper>(
             }
         };
         // dD/dN of the step, for the crack-tip rule.
-        let rate_d = Growth::damage_rates(&model.l2r, &before, &state.y, cycles);
+        let rate_d = Growth::damage_rates(|c| model.l2r_of(c), &before, &state.y, cycles);
         step = cycles;
         cycle += cycles;
         if grounded_at.is_none() && stepper.grounded() {
@@ -373,7 +373,7 @@ impl CycleEvents for Within<'_, '_> {
         if !state.has_failed_intact() {
             return Ok(None);
         }
-        let rate_d = Growth::damage_rates(&self.model.l2r, self.before, &state.y, 1);
+        let rate_d = Growth::damage_rates(|c| self.model.l2r_of(c), self.before, &state.y, 1);
         let events = resolve_events(
             self.model,
             g,

@@ -209,11 +209,18 @@ impl Growth {
     /// shows only `1 - D_before`, which can be a hundredth of its real rate;
     /// a neighbour at lower D then has the larger dD/dN, the tip is not a
     /// tip and is reset, and the crack waits for it to damage again.)
-    pub fn damage_rates(l2r: &L2r, before: &[f64], after: &[f64], cycles: u64) -> Vec<f64> {
+    /// `law(c)` is contact c's damage law.
+    pub fn damage_rates<'a>(
+        law: impl Fn(usize) -> &'a L2r,
+        before: &[f64],
+        after: &[f64],
+        cycles: u64,
+    ) -> Vec<f64> {
         before
             .iter()
             .zip(after)
-            .map(|(d, y)| ((l2r.damage_uncapped(*y) - d) / cycles as f64).max(0.0))
+            .enumerate()
+            .map(|(c, (d, y))| ((law(c).damage_uncapped(*y) - d) / cycles as f64).max(0.0))
             .collect()
     }
 
@@ -294,7 +301,7 @@ impl Growth {
             if breaks {
                 state.broken[k] = true;
             } else {
-                state.set_y(&model.l2r, k, 0.0);
+                state.set_y(model.l2r_of(k), k, 0.0);
                 self.energy[k] = 0.0;
                 self.restart[k] = true;
                 out.resets += 1;
@@ -403,11 +410,11 @@ mod tests {
             c: 5e16,
         };
         let y = |d: f64| d.powf(3.25) / 3.25;
-        let r = Growth::damage_rates(&l2r, &[0.99, 0.2, 0.3], &[y(1.1), y(0.5), 0.0], 1);
+        let r = Growth::damage_rates(|_| &l2r, &[0.99, 0.2, 0.3], &[y(1.1), y(0.5), 0.0], 1);
         assert_relative_eq!(r[0], 0.11, max_relative = 1e-12);
         assert_relative_eq!(r[1], 0.3, max_relative = 1e-12);
         assert_eq!(r[2], 0.0);
-        let two = Growth::damage_rates(&l2r, &[0.2], &[y(0.5)], 2);
+        let two = Growth::damage_rates(|_| &l2r, &[0.2], &[y(0.5)], 2);
         assert_relative_eq!(two[0], 0.15, max_relative = 1e-12);
     }
 

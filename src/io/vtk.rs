@@ -149,7 +149,7 @@ fn tips(model: &Model, state: &DamageState, peak: &Peak) -> Vec<bool> {
         .zip(&peak.rates)
         .map(|(y, r)| y + r)
         .collect();
-    let rate_d = Growth::damage_rates(&model.l2r, &state.damage, &after, 1);
+    let rate_d = Growth::damage_rates(|c| model.l2r_of(c), &state.damage, &after, 1);
     (0..state.y.len())
         .map(|c| {
             !state.broken[c] && Growth::is_tip(model, state, &rate_d, ContactId::from_usize(c))

@@ -39,6 +39,13 @@ pub struct AggregateSpec {
     pub max_size: f64,
     /// The aggregates' factors on Young's modulus, damage C and Paris c.
     pub phase: PhaseFactors,
+    /// The aggregate phase's own L2R α and β (None: the matrix's), for the
+    /// contacts joining two aggregate discs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// See `alpha`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
     /// The factors of the contacts joining an aggregate disc to a matrix
     /// disc (the interfacial transition zone), relative to the matrix.
     pub itz: PhaseFactors,
@@ -171,6 +178,8 @@ mod tests {
             min_size: 0.004,
             max_size: 0.016,
             phase: one,
+            alpha: None,
+            beta: None,
             itz: one,
         }
     }

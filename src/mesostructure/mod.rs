@@ -117,6 +117,18 @@ impl ContactFactors {
         Ok(out)
     }
 
+    /// Whether each contact of `lattice` joins two aggregate discs (None:
+    /// one phase).
+    pub fn aggregate_contacts(&self, lattice: &Lattice) -> Option<Vec<bool>> {
+        let phase = self.aggregate.as_ref()?;
+        let cs = &lattice.contacts;
+        Some(
+            (0..cs.len())
+                .map(|c| phase[cs.i[c].idx()] && phase[cs.j[c].idx()])
+                .collect(),
+        )
+    }
+
     /// The factor of contact `c` on `parameter`.
     pub fn of(&self, parameter: Parameter, c: usize) -> f64 {
         let v = match parameter {

@@ -28,8 +28,11 @@ pub struct Model {
     pub thickness: f64,
     /// Contact law.
     pub law: ContactLaw,
-    /// Damage law.
+    /// Damage law (the matrix's where the aggregates have their own).
     pub l2r: L2r,
+    /// The aggregate phase's damage law and the contacts that follow it
+    /// (those joining two aggregate discs); None: one law everywhere.
+    pub phase_law: Option<PhaseLaw>,
     /// Load ratio R.
     pub ratio: LoadRatio,
     /// Pair geometry.
@@ -55,6 +58,16 @@ pub struct Model {
     /// needs no broken neighbour. On for a case with `[paris]` that starts
     /// with no broken contact (no centre crack, no cut).
     pub nucleation: bool,
+}
+
+/// A second damage law, followed by some contacts.
+#[derive(Clone, Debug)]
+pub struct PhaseLaw {
+    /// The law (its C is the matrix's: the phase's C is a factor in
+    /// [`Model::factors`]).
+    pub l2r: L2r,
+    /// Whether each contact follows it.
+    pub contacts: Vec<bool>,
 }
 
 /// The solved peak of one cycle.
@@ -112,6 +125,21 @@ impl Model {
             f.iter_mut().zip(young).for_each(|(f, y)| *f *= y);
         }
         f
+    }
+
+    /// Whether contact `c` follows the aggregate phase's own damage law.
+    #[inline]
+    pub fn in_phase_law(&self, c: usize) -> bool {
+        self.phase_law.as_ref().is_some_and(|p| p.contacts[c])
+    }
+
+    /// The damage law of contact `c`.
+    #[inline]
+    pub fn l2r_of(&self, c: usize) -> &L2r {
+        match &self.phase_law {
+            Some(p) if p.contacts[c] => &p.l2r,
+            _ => &self.l2r,
+        }
     }
 
     /// The damage law's C factor of contact `c` (1 without a field).
@@ -210,10 +238,13 @@ impl Model {
                     return 0.0;
                 }
                 let rate = match load {
-                    None => self.l2r.cycle_increment(*p, *m, self.ratio),
+                    None => self.l2r_of(c).cycle_increment(*p, *m, self.ratio),
                     Some(l) if l.scale == 0.0 => 0.0,
                     Some(l) => {
-                        l.weight * self.l2r.cycle_increment(l.scale * p, l.scale * m, l.ratio)
+                        l.weight
+                            * self
+                                .l2r_of(c)
+                                .cycle_increment(l.scale * p, l.scale * m, l.ratio)
                     }
                 };
                 match &self.factors.damage_c {

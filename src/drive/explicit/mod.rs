@@ -180,8 +180,8 @@ fn grow_damage(
     grow: bool,
     plus: impl Fn(usize) -> f64 + Sync,
 ) {
-    let l2r = &model.l2r;
-    let near = l2r.near_anchor();
+    let near = model.l2r.near_anchor();
+    let phase_near = model.phase_law.as_ref().map(|p| p.l2r.near_anchor());
     state
         .y
         .par_iter_mut()
@@ -193,13 +193,18 @@ fn grow_damage(
         .enumerate()
         .with_min_len(1024)
         .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
+            let l2r = model.l2r_of(c);
             let e = l2r.strain_power(plus(c));
             if grow && !*broken && *d < 1.0 && e > *prev && model.specimen.damages(c) {
                 *y += match &model.factors.damage_c {
                     None => l2r.rise_of_powers(*prev, e),
                     Some(f) => f[c] * l2r.rise_of_powers(*prev, e),
                 };
-                *d = anchor.damage_at(&near, l2r, *y);
+                let near = match &phase_near {
+                    Some(n) if model.in_phase_law(c) => n,
+                    _ => &near,
+                };
+                *d = anchor.damage_at(near, l2r, *y);
             }
             *prev = e;
             let intact = if *broken {

@@ -33,6 +33,8 @@ pub fn two_phase_plate(d: f64, stiffer: f64) -> Case {
                 young: stiffer,
                 ..one
             },
+            alpha: None,
+            beta: None,
             itz: one,
         }),
     });
@@ -139,6 +141,8 @@ pub fn cracked_plate_with_aggregates(seed: u64) -> Case {
                 damage_c: 0.01,
                 paris_c: 0.1,
             },
+            alpha: None,
+            beta: None,
             itz: PhaseFactors {
                 young: 1.0,
                 damage_c: 4.0,
