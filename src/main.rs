@@ -22,6 +22,24 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
+enum SweepAction {
+    /// Run member K of the plan in DIR into its folder: skipped when it has
+    /// finished, resumed when it was interrupted.
+    RunMember {
+        /// The sweep's folder (with manifest.json).
+        dir: PathBuf,
+        /// The member's index (0-based, as in the manifest).
+        member: usize,
+    },
+    /// Merge the members of DIR into DIR/sweep.csv and sweep.json, and
+    /// name the members that have not finished (exit 1 if any).
+    Collect {
+        /// The sweep's folder (with manifest.json).
+        dir: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
 enum Command {
     /// Run a case: writes DIR/history.csv and DIR/summary.json.
     Run {
@@ -44,19 +62,26 @@ enum Command {
         allow_large: bool,
     },
     /// Run a family of cases in parallel: DIR/<case>/..., DIR/sweep.csv,
-    /// and DIR/sn.png for an amplitude sweep.
+    /// and DIR/sn.png for an amplitude sweep; or plan it, run one member,
+    /// collect the members.
+    #[command(args_conflicts_with_subcommands = true)]
     Sweep {
+        #[command(subcommand)]
+        action: Option<SweepAction>,
         /// The base case file (TOML).
-        case: PathBuf,
-        /// KEY=V1,V2,... (repeat for the product of several keys).
-        #[arg(long = "vary", required = true)]
+        case: Option<PathBuf>,
+        /// KEY=V1,V2,... or KEY=A..B (repeat for the product of several keys).
+        #[arg(long = "vary")]
         vary: Vec<String>,
         /// Output folder.
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
         /// Cases run at once (default: one per core).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Write the members' case files and DIR/manifest.json, run nothing.
+        #[arg(long)]
+        plan: bool,
     },
     /// Static K-calibration of a centre-cracked plate or of a specimen's
     /// cut: writes DIR/kcal.csv.
@@ -117,11 +142,30 @@ fn main() -> ExitCode {
         ),
         Command::Kcal { case, out } => kcal(&case, &out),
         Command::Sweep {
+            action: Some(SweepAction::RunMember { dir, member }),
+            ..
+        } => run_member(&dir, member),
+        Command::Sweep {
+            action: Some(SweepAction::Collect { dir }),
+            ..
+        } => collect(&dir),
+        Command::Sweep {
+            action: None,
             case,
             vary,
             out,
             jobs,
-        } => sweep(&case, &vary, &out, jobs),
+            plan,
+        } => match (case, out) {
+            (Some(case), Some(out)) if !vary.is_empty() => sweep(&case, &vary, &out, jobs, plan),
+            (case, _) => {
+                eprintln!(
+                    "error: {}: demfat sweep needs CASE, at least one --vary KEY=V1,V2,... and --out DIR",
+                    case.map_or("sweep".into(), |c| c.display().to_string())
+                );
+                ExitCode::from(2)
+            }
+        },
         Command::Check { case, allow_large } => check(&case, allow_large),
         Command::Miner { case } => miner(&case),
         Command::Validate { full, report } => {
@@ -253,16 +297,7 @@ fn run(path: &std::path::Path, out: &std::path::Path, flags: RunFlags) -> ExitCo
         Ok(c) => c,
         Err(e) => return input_error(path, &e.to_string()),
     };
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // A second Ctrl-C while stopping falls through to the default handler's exit.
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
+    let interrupt = interrupt_flag();
     let progress = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let opts = RunOptions {
         out: Some(out),
@@ -307,11 +342,119 @@ fn run(path: &std::path::Path, out: &std::path::Path, flags: RunFlags) -> ExitCo
     }
 }
 
+/// A ctrlc flag: Ctrl-C (or SIGTERM, as from `scancel`) sets it; a second
+/// one exits at once.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    interrupt
+}
+
+/// `demfat sweep run-member DIR K`.
+fn run_member(dir: &std::path::Path, k: usize) -> ExitCode {
+    use demfat::studies::plan;
+    let manifest = match plan::read(dir) {
+        Ok(m) => m,
+        Err(e) => return input_error(dir, &e),
+    };
+    let member = match manifest.member(k) {
+        Ok(m) => m,
+        Err(e) => return input_error(dir, &e),
+    };
+    let interrupt = interrupt_flag();
+    match plan::run_member(dir, member, true, &interrupt) {
+        Ok(run) => {
+            let o = run.outcome();
+            let how = match run {
+                plan::MemberRun::Skipped(_) => "finished before, skipped",
+                plan::MemberRun::Ran { resumed: true, .. } => "resumed",
+                plan::MemberRun::Ran { .. } => "ran",
+            };
+            println!(
+                "{}: member {k} ({}): {how}: {} cycles, stop {}, life {}",
+                dir.display(),
+                member.folder,
+                o.cycles,
+                o.stop,
+                o.life.map_or("-".into(), |n| format!("{n:.2}"))
+            );
+            if interrupt.load(Ordering::SeqCst) {
+                ExitCode::from(130)
+            } else if o.stop.starts_with("failed") || o.stop.starts_with("input") {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", dir.display());
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `demfat sweep collect DIR`.
+fn collect(dir: &std::path::Path) -> ExitCode {
+    use demfat::studies::{plan, sweep};
+    let manifest = match plan::read(dir) {
+        Ok(m) => m,
+        Err(e) => return input_error(dir, &e),
+    };
+    let members = match plan::members(dir, &manifest) {
+        Ok(m) => m,
+        Err(e) => return input_error(dir, &e),
+    };
+    let found = plan::collect(dir, &manifest);
+    let missing: Vec<usize> = (0..found.len()).filter(|&k| found[k].is_none()).collect();
+    let outcomes: Vec<sweep::Outcome> = found
+        .into_iter()
+        .map(|o| o.unwrap_or_else(|| sweep::Outcome::failed("missing".into())))
+        .collect();
+    if let Err(e) = sweep::write_outputs(dir, &manifest, &members, &manifest.vary(), &outcomes) {
+        eprintln!(
+            "error: {}: cannot write the sweep's tables: {e}",
+            dir.display()
+        );
+        return ExitCode::from(1);
+    }
+    let failed: Vec<usize> = (0..outcomes.len())
+        .filter(|&k| {
+            outcomes[k].stop.starts_with("failed") || outcomes[k].stop.starts_with("input")
+        })
+        .collect();
+    println!(
+        "{}: {} members, {} finished, {} missing, {} failed; wrote {}",
+        dir.display(),
+        outcomes.len(),
+        outcomes.len() - missing.len() - failed.len(),
+        missing.len(),
+        failed.len(),
+        dir.join("sweep.csv").display()
+    );
+    for (what, list) in [("missing", &missing), ("failed", &failed)] {
+        if !list.is_empty() {
+            let names: Vec<String> = list.iter().map(|k| k.to_string()).collect();
+            println!("{what} members: {}", names.join(","));
+        }
+    }
+    if missing.is_empty() && failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
 fn sweep(
     path: &std::path::Path,
     vary: &[String],
     out: &std::path::Path,
     jobs: Option<usize>,
+    plan_only: bool,
 ) -> ExitCode {
     use demfat::studies::sweep;
     let text = match std::fs::read_to_string(path) {
@@ -322,16 +465,26 @@ fn sweep(
         Ok(p) => p,
         Err(e) => return input_error(path, &e),
     };
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
+    if plan_only {
+        return match demfat::studies::plan::write(out, &text, &vary, &members) {
+            Ok(m) => {
+                println!(
+                    "{}: planned {} members; run one with `demfat sweep run-member {} K`, then `demfat sweep collect {}`",
+                    out.join(demfat::studies::plan::MANIFEST).display(),
+                    m.members.len(),
+                    out.display(),
+                    out.display()
+                );
+                ExitCode::SUCCESS
             }
-        });
+            Err(e) => {
+                eprintln!("error: {}: cannot write the plan: {e}", out.display());
+                ExitCode::from(1)
+            }
+        };
     }
-    match sweep::run(&members, &vary, out, jobs, &interrupt) {
+    let interrupt = interrupt_flag();
+    match sweep::run(&text, &members, &vary, out, jobs, &interrupt) {
         Ok(outcomes) => {
             for (m, o) in members.iter().zip(&outcomes) {
                 println!(

@@ -182,9 +182,9 @@ fn run_sweep(
         ));
     }
     let folders = members.iter().map(|m| m.folder.clone()).collect();
-    let label = src.label.clone();
+    let (label, text) = (src.label.clone(), src.text.clone());
     interruptible(py, move |interrupt| {
-        sweep::run(&members, &vary, &out, jobs, interrupt)
+        sweep::run(&text, &members, &vary, &out, jobs, interrupt)
     })?
     .map_err(|e| PyOSError::new_err(format!("{label}: {e}")))?;
     Ok(folders)

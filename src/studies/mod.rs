@@ -7,6 +7,7 @@ pub mod fixtures;
 pub mod flexural;
 pub mod kcal;
 pub mod miner;
+pub mod plan;
 pub mod scatter;
 pub mod sweep;
 pub mod validate;

@@ -5,14 +5,15 @@
 //! `loading.amplitude` (other keys at one value each), the S-N curve
 //! `sn.png`/`sn.svg` with the fitted log-log slope and the L2R theory.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 
 use crate::case::Case;
 use crate::io::plot::chart::{Chart, Legend, Mark, Series};
-use crate::runner::{run_case, Failure, RunOptions, DEFAULT_LIFE_RATIO};
+use crate::runner::DEFAULT_LIFE_RATIO;
+use crate::studies::plan;
 
 /// Most values one range `A..B` of `--vary` may stand for.
 pub const MAX_RANGE: i64 = 100_000;
@@ -98,6 +99,8 @@ pub struct Member {
     pub values: Vec<String>,
     /// The case.
     pub case: Case,
+    /// Its case file's text.
+    pub text: String,
     /// Sub-folder name.
     pub folder: String,
 }
@@ -162,6 +165,7 @@ pub fn members(text: &str, vary: &[Vary]) -> Result<Vec<Member>, String> {
             Ok(Member {
                 values,
                 case,
+                text,
                 folder,
             })
         })
@@ -183,67 +187,63 @@ pub struct Outcome {
     pub solves: u64,
 }
 
-/// Runs every member into `dir/<folder>` on `jobs` threads (None: one per
-/// core) and writes `dir/sweep.csv` and, for an amplitude sweep, the S-N
-/// plot. Returns the outcomes in member order.
+/// Writes the plan of the sweep of the base case text `text` into `dir`
+/// ([`crate::studies::plan`]), runs every member into `dir/<folder>` on
+/// `jobs` threads (None: one per core) and writes the sweep's tables and
+/// figures ([`write_outputs`]). Returns the outcomes in member order.
 pub fn run(
+    text: &str,
     members: &[Member],
     vary: &[Vary],
     dir: &Path,
     jobs: Option<usize>,
     interrupt: &AtomicBool,
 ) -> std::io::Result<Vec<Outcome>> {
-    std::fs::create_dir_all(dir)?;
+    let manifest = plan::write(dir, text, vary, members)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = jobs {
         pool = pool.num_threads(n);
     }
     let pool = pool.build().map_err(std::io::Error::other)?;
     let outcomes: Vec<Outcome> = pool.install(|| {
-        members
+        manifest
+            .members
             .par_iter()
-            .map(|m| {
-                let out: PathBuf = dir.join(&m.folder);
-                let opts = RunOptions {
-                    out: Some(&out),
-                    progress: false,
-                    interrupt,
-                    resume: false,
-                    threads: None,
-                    allow_large: false,
-                };
-                match run_case(&m.case, &opts) {
-                    Ok((_, r)) => Outcome {
-                        cycles: r.cycles(),
-                        stop: r.stop.name().to_string(),
-                        life: r.cycles_to_stiffness(
-                            m.case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO),
-                            m.case.stop.reference_cycle,
-                        ),
-                        crack_length: r.history.last().map_or(0.0, |h| h.crack_length),
-                        solves: r.solves,
-                    },
-                    Err(Failure::Input(e)) => failed(format!("input: {e}")),
-                    Err(e) => failed(format!("failed: {e}")),
-                }
+            .map(|m| match plan::run_member(dir, m, false, interrupt) {
+                Ok(run) => run.outcome().clone(),
+                Err(e) => Outcome::failed(format!("failed: {e}")),
             })
             .collect()
     });
-    write_csv(&dir.join("sweep.csv"), members, vary, &outcomes)?;
+    write_outputs(dir, &manifest, members, vary, &outcomes)?;
+    Ok(outcomes)
+}
+
+/// Writes `dir/sweep.csv` and `sweep.json`, and as the varied keys ask,
+/// `lives.csv` and the S-N-P plot (seeds) and the S-N plot (amplitudes).
+pub fn write_outputs(
+    dir: &Path,
+    manifest: &plan::Manifest,
+    members: &[Member],
+    vary: &[Vary],
+    outcomes: &[Outcome],
+) -> std::io::Result<()> {
+    write_csv(&dir.join("sweep.csv"), members, vary, outcomes)?;
+    plan::write_provenance(dir, manifest)?;
     if vary
         .iter()
         .any(|v| v.key == crate::studies::scatter::SEED_KEY)
     {
-        let groups = crate::studies::scatter::lives(members, vary, &outcomes);
+        let groups = crate::studies::scatter::lives(members, vary, outcomes);
         crate::studies::scatter::write_lives(&dir.join("lives.csv"), vary, &groups)?;
         if crate::studies::scatter::is_snp_sweep(vary) {
-            crate::studies::scatter::write_snp(dir, members, vary, &outcomes)?;
+            crate::studies::scatter::write_snp(dir, members, vary, outcomes)?;
         }
     }
     if is_amplitude_sweep(vary) {
-        write_sn(dir, members, &outcomes)?;
+        write_sn(dir, members, outcomes)?;
     }
-    Ok(outcomes)
+    Ok(())
 }
 
 /// A sweep of `loading.amplitude` whose other varied keys take one value:
@@ -256,13 +256,16 @@ pub fn is_amplitude_sweep(vary: &[Vary]) -> bool {
             .all(|v| v.key == "loading.amplitude" || v.values.len() == 1)
 }
 
-fn failed(stop: String) -> Outcome {
-    Outcome {
-        cycles: 0,
-        stop,
-        life: None,
-        crack_length: 0.0,
-        solves: 0,
+impl Outcome {
+    /// The outcome of a member that did not run to a stop (`stop` says why).
+    pub fn failed(stop: String) -> Self {
+        Self {
+            cycles: 0,
+            stop,
+            life: None,
+            crack_length: 0.0,
+            solves: 0,
+        }
     }
 }
 
