@@ -101,6 +101,7 @@ fn damage_sweep(
     let all = members(&text, vary).unwrap();
     let dir = std::env::temp_dir().join(format!("demfat-meso-{tag}-{}", std::process::id()));
     let outcomes = run(
+        &text,
         &all,
         vary,
         &dir,
