@@ -21,6 +21,45 @@ struct Cli {
     command: Command,
 }
 
+/// `demfat sweep --slurm` and its sbatch options.
+#[derive(clap::Args, Clone, Debug, Default)]
+struct SlurmFlags {
+    /// Plan the sweep and submit it to Slurm as one job array (prints the
+    /// job id).
+    #[arg(long)]
+    slurm: bool,
+    /// Slurm partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit per member (Slurm's formats, e.g. 1:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// At most this many members at once.
+    #[arg(long)]
+    array_parallelism: Option<usize>,
+    /// CPUs per member (its worker threads).
+    #[arg(long)]
+    cpus_per_task: Option<usize>,
+    /// Any other sbatch option, e.g. --sbatch-arg=--mem=2G (repeat).
+    #[arg(long = "sbatch-arg", allow_hyphen_values = true)]
+    sbatch_arg: Vec<String>,
+    /// Block until the array has finished, then collect.
+    #[arg(long)]
+    wait: bool,
+}
+
+impl SlurmFlags {
+    fn submission(&self) -> demfat::studies::slurm::Submission {
+        demfat::studies::slurm::Submission {
+            partition: self.partition.clone(),
+            time: self.time.clone(),
+            array_parallelism: self.array_parallelism,
+            cpus_per_task: self.cpus_per_task,
+            sbatch_args: self.sbatch_arg.clone(),
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum SweepAction {
     /// Run member K of the plan in DIR into its folder: skipped when it has
@@ -36,6 +75,13 @@ enum SweepAction {
     Collect {
         /// The sweep's folder (with manifest.json).
         dir: PathBuf,
+        /// Submit the missing and failed members again (the folder's
+        /// sweep.sbatch, its --array narrowed to them).
+        #[arg(long)]
+        resubmit: bool,
+        /// With --resubmit: block until they have finished, then collect.
+        #[arg(long)]
+        wait: bool,
     },
 }
 
@@ -82,6 +128,8 @@ enum Command {
         /// Write the members' case files and DIR/manifest.json, run nothing.
         #[arg(long)]
         plan: bool,
+        #[command(flatten)]
+        slurm: SlurmFlags,
     },
     /// Static K-calibration of a centre-cracked plate or of a specimen's
     /// cut: writes DIR/kcal.csv.
@@ -146,9 +194,14 @@ fn main() -> ExitCode {
             ..
         } => run_member(&dir, member),
         Command::Sweep {
-            action: Some(SweepAction::Collect { dir }),
+            action:
+                Some(SweepAction::Collect {
+                    dir,
+                    resubmit,
+                    wait,
+                }),
             ..
-        } => collect(&dir),
+        } => collect(&dir, resubmit, wait),
         Command::Sweep {
             action: None,
             case,
@@ -156,8 +209,11 @@ fn main() -> ExitCode {
             out,
             jobs,
             plan,
+            slurm,
         } => match (case, out) {
-            (Some(case), Some(out)) if !vary.is_empty() => sweep(&case, &vary, &out, jobs, plan),
+            (Some(case), Some(out)) if !vary.is_empty() => {
+                sweep(&case, &vary, &out, jobs, plan, &slurm)
+            }
             (case, _) => {
                 eprintln!(
                     "error: {}: demfat sweep needs CASE, at least one --vary KEY=V1,V2,... and --out DIR",
@@ -398,8 +454,64 @@ fn run_member(dir: &std::path::Path, k: usize) -> ExitCode {
     }
 }
 
-/// `demfat sweep collect DIR`.
-fn collect(dir: &std::path::Path) -> ExitCode {
+/// Submits `members` of the plan in `dir` with its sbatch script (a new one
+/// from `how`, or the folder's own narrowed to them), prints the job id,
+/// and with `wait` collects when the array has finished.
+fn submit(
+    dir: &std::path::Path,
+    members: &[usize],
+    how: Option<&demfat::studies::slurm::Submission>,
+    wait: bool,
+) -> ExitCode {
+    use demfat::studies::slurm;
+    let script = match how {
+        Some(how) => {
+            let exe = std::env::current_exe().unwrap_or_else(|_| "demfat".into());
+            match slurm::write_script(dir, &exe, members, how) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!(
+                        "error: {}: cannot write the sbatch script: {e}",
+                        dir.display()
+                    );
+                    return ExitCode::from(1);
+                }
+            }
+        }
+        None => dir.join(slurm::SCRIPT),
+    };
+    if !script.exists() {
+        return input_error(
+            dir,
+            &format!(
+                "no {}: --resubmit sends the members again with the script of `demfat sweep ... --slurm`",
+                slurm::SCRIPT
+            ),
+        );
+    }
+    let array = how.is_none().then(|| slurm::array_spec(members, None));
+    match slurm::submit(&script, array.as_deref(), wait) {
+        Ok(id) => {
+            println!(
+                "{}: submitted job array {id} ({} members)",
+                dir.display(),
+                members.len()
+            );
+            if wait {
+                collect(dir, false, false)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", dir.display());
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `demfat sweep collect DIR [--resubmit [--wait]]`.
+fn collect(dir: &std::path::Path, resubmit: bool, wait: bool) -> ExitCode {
     use demfat::studies::{plan, sweep};
     let manifest = match plan::read(dir) {
         Ok(m) => m,
@@ -444,6 +556,10 @@ fn collect(dir: &std::path::Path) -> ExitCode {
     }
     if missing.is_empty() && failed.is_empty() {
         ExitCode::SUCCESS
+    } else if resubmit {
+        let mut again: Vec<usize> = missing.iter().chain(&failed).copied().collect();
+        again.sort_unstable();
+        submit(dir, &again, None, wait)
     } else {
         ExitCode::from(1)
     }
@@ -455,6 +571,7 @@ fn sweep(
     out: &std::path::Path,
     jobs: Option<usize>,
     plan_only: bool,
+    slurm: &SlurmFlags,
 ) -> ExitCode {
     use demfat::studies::sweep;
     let text = match std::fs::read_to_string(path) {
@@ -465,8 +582,12 @@ fn sweep(
         Ok(p) => p,
         Err(e) => return input_error(path, &e),
     };
-    if plan_only {
+    if plan_only || slurm.slurm {
         return match demfat::studies::plan::write(out, &text, &vary, &members) {
+            Ok(m) if slurm.slurm => {
+                let all: Vec<usize> = (0..m.members.len()).collect();
+                submit(out, &all, Some(&slurm.submission()), slurm.wait)
+            }
             Ok(m) => {
                 println!(
                     "{}: planned {} members; run one with `demfat sweep run-member {} K`, then `demfat sweep collect {}`",

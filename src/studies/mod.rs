@@ -9,5 +9,6 @@ pub mod kcal;
 pub mod miner;
 pub mod plan;
 pub mod scatter;
+pub mod slurm;
 pub mod sweep;
 pub mod validate;
