@@ -240,6 +240,61 @@ fn ratio(r: f64) -> PyResult<LoadRatio> {
     LoadRatio::new(r).ok_or_else(|| PyValueError::new_err(format!("ratio = {r}: must be < 1")))
 }
 
+/// Imposed strain or imposed stress on a material of modulus E (Pa).
+enum Control {
+    Strain,
+    Stress(f64),
+}
+
+impl Control {
+    fn of(control: &str, young: Option<f64>) -> PyResult<Self> {
+        match (control, young) {
+            ("strain", _) => Ok(Self::Strain),
+            ("stress", Some(e)) if e > 0.0 => Ok(Self::Stress(e)),
+            ("stress", _) => Err(PyValueError::new_err(
+                "control = 'stress' needs young (Pa, > 0)",
+            )),
+            _ => Err(PyValueError::new_err(format!(
+                "control = '{control}': expected 'strain' or 'stress'"
+            ))),
+        }
+    }
+}
+
+/// `strain(law, a, R, v)` or `stress(law, a, E, R, v)` of the law
+/// (α, β, C) at every point (amplitude, ratio, value).
+#[allow(clippy::too_many_arguments)]
+fn pointwise(
+    (control, young): (&str, Option<f64>),
+    (alpha, beta, c): (f64, f64, f64),
+    amplitude: &[f64],
+    ratios: &[f64],
+    values: &[f64],
+    name: &str,
+    strain: fn(&L2r, f64, LoadRatio, f64) -> f64,
+    stress: fn(&L2r, f64, f64, LoadRatio, f64) -> f64,
+) -> PyResult<Vec<f64>> {
+    let law = law(alpha, beta, c)?;
+    let control = Control::of(control, young)?;
+    if amplitude.len() != values.len() || ratios.len() != values.len() {
+        return Err(PyValueError::new_err(format!(
+            "amplitude, ratio and {name} must have one value each per point"
+        )));
+    }
+    amplitude
+        .iter()
+        .zip(ratios)
+        .zip(values)
+        .map(|((&a, &r), &v)| {
+            let r = ratio(r)?;
+            Ok(match control {
+                Control::Strain => strain(&law, a, r, v),
+                Control::Stress(e) => stress(&law, a, e, r, v),
+            })
+        })
+        .collect()
+}
+
 /// The homogeneous L2R state's cycles to reach each damage (SPEC §3,
 /// `demfat::theory`): imposed strain amplitudes, or imposed stresses (Pa)
 /// on a material of modulus `young` (Pa).
@@ -256,39 +311,16 @@ fn cycles_to_damage(
     damage: Vec<f64>,
     young: Option<f64>,
 ) -> PyResult<Vec<f64>> {
-    let law = law(alpha, beta, c)?;
-    if amplitude.len() != damage.len() || ratios.len() != damage.len() {
-        return Err(PyValueError::new_err(
-            "amplitude, ratio and damage must have one value each per point",
-        ));
-    }
-    let young = match (control, young) {
-        ("strain", _) => 0.0,
-        ("stress", Some(e)) if e > 0.0 => e,
-        ("stress", _) => {
-            return Err(PyValueError::new_err(
-                "control = 'stress' needs young (Pa, > 0)",
-            ))
-        }
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "control = '{control}': expected 'strain' or 'stress'"
-            )))
-        }
-    };
-    amplitude
-        .iter()
-        .zip(&ratios)
-        .zip(&damage)
-        .map(|((&a, &r), &d)| {
-            let r = ratio(r)?;
-            Ok(if control == "strain" {
-                demfat::theory::strain_cycles_to_damage(&law, a, r, d)
-            } else {
-                demfat::theory::stress_cycles_to_damage(&law, a, young, r, d)
-            })
-        })
-        .collect()
+    pointwise(
+        (control, young),
+        (alpha, beta, c),
+        &amplitude,
+        &ratios,
+        &damage,
+        "damage",
+        demfat::theory::strain_cycles_to_damage,
+        demfat::theory::stress_cycles_to_damage,
+    )
 }
 
 /// The homogeneous L2R state's damage after each number of cycles, the
@@ -306,32 +338,16 @@ fn damage_after(
     cycles: Vec<f64>,
     young: Option<f64>,
 ) -> PyResult<Vec<f64>> {
-    let law = law(alpha, beta, c)?;
-    if amplitude.len() != cycles.len() || ratios.len() != cycles.len() {
-        return Err(PyValueError::new_err(
-            "amplitude, ratio and cycles must have one value each per point",
-        ));
-    }
-    amplitude
-        .iter()
-        .zip(&ratios)
-        .zip(&cycles)
-        .map(|((&a, &r), &n)| {
-            let r = ratio(r)?;
-            match (control, young) {
-                ("strain", _) => Ok(demfat::theory::strain_damage_after(&law, a, r, n)),
-                ("stress", Some(e)) if e > 0.0 => {
-                    Ok(demfat::theory::stress_damage_after(&law, a, e, r, n))
-                }
-                ("stress", _) => Err(PyValueError::new_err(
-                    "control = 'stress' needs young (Pa, > 0)",
-                )),
-                _ => Err(PyValueError::new_err(format!(
-                    "control = '{control}': expected 'strain' or 'stress'"
-                ))),
-            }
-        })
-        .collect()
+    pointwise(
+        (control, young),
+        (alpha, beta, c),
+        &amplitude,
+        &ratios,
+        &cycles,
+        "cycles",
+        demfat::theory::strain_damage_after,
+        demfat::theory::stress_damage_after,
+    )
 }
 
 /// The Rust core.
