@@ -468,7 +468,5 @@ fn write_summary(
         "time_in_cg_iterations_s": t.iterations.as_secs_f64(),
         "history_columns": columns,
     });
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&summary)? + "\n")?;
-    std::fs::rename(tmp, path)
+    crate::io::write_atomic(path, &(serde_json::to_string_pretty(&summary)? + "\n"))
 }

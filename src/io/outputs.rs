@@ -232,9 +232,12 @@ pub struct Progress {
     bar: Option<indicatif::ProgressBar>,
     /// The message of the last row.
     last: String,
-    /// Plain lines: the run's start, when the last line was written, the
-    /// last row's cycle, and `stop.max_cycles`.
-    plain: (std::time::Instant, std::time::Instant, u64, u64),
+    /// The last row's cycle, and `stop.max_cycles`.
+    cycle: u64,
+    max_cycles: u64,
+    /// When the run started, and when the last plain line was written.
+    started: std::time::Instant,
+    line_written: std::time::Instant,
 }
 
 impl Progress {
@@ -257,15 +260,20 @@ impl Progress {
         Self {
             bar,
             last: String::new(),
-            plain: (now, now, 0, max_cycles),
+            cycle: 0,
+            max_cycles,
+            started: now,
+            line_written: now,
         }
     }
 
     fn line(&mut self) {
-        let (start, _, cycle, max) = self.plain;
-        let rate = cycle as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        eprintln!("cycle {cycle}/{max}  {rate:.1} cycles/s  {}", self.last);
-        self.plain.1 = std::time::Instant::now();
+        let rate = self.cycle as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        eprintln!(
+            "cycle {}/{}  {rate:.1} cycles/s  {}",
+            self.cycle, self.max_cycles, self.last
+        );
+        self.line_written = std::time::Instant::now();
     }
 }
 
@@ -283,13 +291,13 @@ impl Observer for Progress {
             row.crack_length * 1e3,
             row.solves
         );
-        self.plain.2 = row.cycle;
+        self.cycle = row.cycle;
         match &self.bar {
             Some(bar) => {
                 bar.set_position(row.cycle);
                 bar.set_message(self.last.clone());
             }
-            None if self.plain.1.elapsed().as_secs_f64() >= Self::LINE_SECONDS => self.line(),
+            None if self.line_written.elapsed().as_secs_f64() >= Self::LINE_SECONDS => self.line(),
             None => {}
         }
         Ok(())

@@ -12,7 +12,6 @@
 //! Files are written at the cycles the history writes (`output.every`), and
 //! the last state always.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use vtkio::model::{
@@ -173,9 +172,7 @@ impl Observer for VtkSeries {
         }
         text.push_str("  </Collection>\n</VTKFile>\n");
         let path = self.dir.join("history.pvd");
-        let tmp = path.with_extension("pvd.tmp");
-        std::fs::File::create(&tmp)?.write_all(text.as_bytes())?;
-        std::fs::rename(tmp, path)
+        super::write_atomic(&path, &text)
     }
 
     fn save(&mut self) -> std::io::Result<ObserverState> {

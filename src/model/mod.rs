@@ -127,12 +127,6 @@ impl Model {
         f
     }
 
-    /// Whether contact `c` follows the aggregate phase's own damage law.
-    #[inline]
-    pub fn in_phase_law(&self, c: usize) -> bool {
-        self.phase_law.as_ref().is_some_and(|p| p.contacts[c])
-    }
-
     /// The damage law of contact `c`.
     #[inline]
     pub fn l2r_of(&self, c: usize) -> &L2r {

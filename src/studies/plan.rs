@@ -14,6 +14,7 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 
 use crate::case::Case;
+use crate::io::write_atomic;
 use crate::runner::{run_case, Failure, RunOptions, DEFAULT_LIFE_RATIO};
 use crate::studies::sweep::{Member, Outcome, Vary};
 
@@ -88,14 +89,6 @@ pub fn host() -> String {
         .map(|h| h.trim().to_string())
         .filter(|h| !h.is_empty())
         .unwrap_or_else(|| "unknown".into())
-}
-
-/// Writes `text` to `path` through a temporary file (atomic on one file
-/// system).
-fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(tmp, path)
 }
 
 /// Writes the plan of `members` (varied by `vary`, from the base case text

@@ -181,7 +181,8 @@ fn grow_damage(
     plus: impl Fn(usize) -> f64 + Sync,
 ) {
     let near = model.l2r.near_anchor();
-    let phase_near = model.phase_law.as_ref().map(|p| p.l2r.near_anchor());
+    // The aggregates' own law and its series, where they have one.
+    let phase = model.phase_law.as_ref().map(|p| (p, p.l2r.near_anchor()));
     state
         .y
         .par_iter_mut()
@@ -193,16 +194,15 @@ fn grow_damage(
         .enumerate()
         .with_min_len(1024)
         .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
-            let l2r = model.l2r_of(c);
+            let (l2r, near) = match &phase {
+                Some((p, series)) if p.contacts[c] => (&p.l2r, series),
+                _ => (&model.l2r, &near),
+            };
             let e = l2r.strain_power(plus(c));
             if grow && !*broken && *d < 1.0 && e > *prev && model.specimen.damages(c) {
                 *y += match &model.factors.damage_c {
                     None => l2r.rise_of_powers(*prev, e),
                     Some(f) => f[c] * l2r.rise_of_powers(*prev, e),
-                };
-                let near = match &phase_near {
-                    Some(n) if model.in_phase_law(c) => n,
-                    _ => &near,
                 };
                 *d = anchor.damage_at(near, l2r, *y);
             }

@@ -154,9 +154,7 @@ pub fn write(path: &Path, checks: &[Check], full: bool) -> std::io::Result<()> {
     for (file, caption) in figures {
         text.push_str(&format!("![{caption}]({file})\n\n*{caption}*\n\n"));
     }
-    let tmp = path.with_extension("md.tmp");
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(tmp, path)
+    crate::io::write_atomic(path, &text)
 }
 
 #[cfg(test)]
