@@ -616,16 +616,55 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
     }
 }
 
+#[test]
+fn crack_events_inside_cycles_follow_paris() {
+    // The article's centre-cracked plate, a0 = 10 mm, d = 2 mm, to a =
+    // 20 mm, with the crack rules run where a contact reaches D = 1 in the
+    // rise (the damage held within cycles): within 10 % of the Paris law
+    // integrated with Tada's K (measured 85 cycles against 78.3; 77 at
+    // d = 1 mm and 80 at 0.5 mm, docs/model.md). A tip breaks at its Paris
+    // time, not at the first cycle's end after it.
+    use demfat::case::WithinCycle;
+    use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
+    let mut case = centre_cracked_plate(0.010, 0.002);
+    case.paris = Some(ARTICLE_PARIS);
+    case.stop.crack_length = Some(0.020);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 400;
+    case.solver.substeps.mode = WithinCycle::Events;
+    let events = simulate(&case).unwrap();
+    assert_eq!(events.stop, demfat::StopReason::CrackLength);
+    let paris = demfat::theory::paris_cycles(
+        ARTICLE_PARIS.c,
+        ARTICLE_PARIS.m,
+        case.loading.amplitude,
+        case.geometry.width,
+        0.010,
+        0.020,
+    );
+    let n = events
+        .history
+        .iter()
+        .find(|r| r.crack_length >= 0.020 - 1e-9)
+        .map(|r| r.cycle)
+        .unwrap();
+    assert!(
+        (n as f64 / paris - 1.0).abs() < 0.10,
+        "{n} cycles against Paris {paris:.1}"
+    );
+    // Every rupture on the crack's row gap: 10 mm a side in d/2 steps.
+    assert_eq!(events.ruptures.len(), 20);
+}
+
 /// Runs `path` into `dir/full`, and into `dir/part` interrupted once the
 /// crack has grown and resumed: the same history and events.
 #[test]
 fn resolved_cycles_resolve_crack_events_at_their_load_step() {
     // The centre-cracked plate at d = 4 mm, a0 = 10 mm to a = 18 mm, with
     // the damage resolved within cycles. A contact at D = 1 is reset or
-    // breaks at the load step it got there: 33 resets for the ruptures
-    // (measured; 83 cycles, held 81). Left at D = 1 until the cycle's end,
-    // it sheds its load to its neighbours for the rest of the rise and they
-    // fail with it: 11 581 resets and 145 cycles.
+    // breaks where it got there, and a contact reset inside a rise stays at
+    // D = 0 for the rest of it: 16 resets for the 8 ruptures (measured; 68
+    // cycles, held 81).
     use demfat::case::WithinCycle;
     use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
     let mut case = centre_cracked_plate(0.010, 0.004);

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
-use crate::drive::within_cycle::{load_factor, Substeps, WithinCycle};
+use crate::drive::within_cycle::{Frozen, Rise, Substeps, WithinCycle};
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::schedule::Load;
@@ -161,20 +161,32 @@ impl QuasiStaticStepper {
     ) -> Result<Option<(DamageState, Peak)>, RunError> {
         let intact =
             |c: usize| !state.broken[c] && state.damage[c] < 1.0 && model.specimen.damages(c);
-        // The largest ΔD of the held cycle, which sets the load steps (not
+        // The largest ΔD of the held cycle of the contacts that it leaves
+        // below D = 1, which sets the load steps, and whether it takes a
+        // contact to D = 1, which then ends a segment of the rise (not
         // computed when held: one solve whatever it is).
-        let steps = match self.substeps.mode {
-            WithinCycle::Held => 1,
-            WithinCycle::Resolved => self.substeps.count(
-                (0..state.y.len())
-                    .filter(|&c| intact(c))
-                    .map(|c| model.l2r_of(c).damage(state.y[c] + peak.rates[c]) - state.damage[c])
-                    .fold(0.0, f64::max),
-            ),
+        let (steps, fails) = match self.substeps.mode {
+            WithinCycle::Held => (1, false),
+            WithinCycle::Events | WithinCycle::Resolved => {
+                let (mut largest, mut fails) = (0.0f64, false);
+                for c in (0..state.y.len()).filter(|&c| intact(c)) {
+                    let law = model.l2r_of(c);
+                    let y = state.y[c] + peak.rates[c];
+                    if y >= law.y_at_failure() {
+                        fails = true;
+                    } else {
+                        largest = largest.max(law.damage(y) - state.damage[c]);
+                    }
+                }
+                (self.substeps.count(largest), fails)
+            }
         };
+        // With a crack law, a cycle of the events mode always goes through
+        // the rise (after a compressive half, solved again at its damage).
+        let cut = fails || (self.substeps.mode == WithinCycle::Events && model.paris.is_some());
         let mut next = state.clone();
         let start = model.stiffness_factors(state);
-        if steps == 1 {
+        if steps == 1 && !cut {
             // The damage held at its start-of-cycle value.
             for c in 0..next.y.len() {
                 next.set_y(model.l2r_of(c), c, state.y[c] + peak.rates[c]);
@@ -199,107 +211,107 @@ impl QuasiStaticStepper {
                 next.set_y(model.l2r_of(c), c, y);
             }
         }
-        // The rise from λ = max(R, 0) to 1 in load steps of `x = λ^(β+1)`:
-        // the first `1/steps` of the rise, then each step scaled by the
-        // tolerance over the largest ΔD the last one gave.
-        // (The load steps are placed in the matrix law's x; each contact
-        // integrates its own law's rise between them.)
+        // The rise from λ = max(R, 0) to 1 in load steps of `x = λ^(β+1)`,
+        // each solved with the damage reached so far: the first `1/steps`
+        // of the rise, each next one scaled by the tolerance over the
+        // largest ΔD the last one gave, and each cut where a contact
+        // reaches D = 1 (`crate::drive::within_cycle`). A cycle of one
+        // step is the held cycle cut at its failures.
         let p = model.l2r.beta + 1.0;
         let lo = r.max(0.0);
-        let mut previous: Vec<f64> = peak
-            .strains
-            .plus
-            .iter()
-            .enumerate()
-            .map(|(c, e)| model.l2r_of(c).strain_power(lo * scale * e))
+        let x_lo = lo.powf(p);
+        let rise = Rise {
+            model,
+            scale,
+            weight,
+            p,
+            group: self.substeps.tolerance * (1.0 - x_lo),
+        };
+        let mut base: Vec<f64> = (0..next.y.len())
+            .map(|c| rise.power(c, lo, &peak.strains.plus))
             .collect();
-        let (mut x, mut h) = (lo.powf(p), (1.0 - lo.powf(p)) / steps as f64);
-        let mut solved: Option<Peak> = None;
+        // Y at the start plus all gained in the cycle, resets not subtracted
+        // (the tips' dD/dN).
+        let mut climbed = next.y.clone();
+        let mut plus = peak.strains.plus.clone();
+        let mut frozen = Frozen::new(next.y.len());
+        let (mut x, mut h) = (x_lo, (1.0 - x_lo) / steps as f64);
+        let shortest = (1.0 - x_lo) / self.substeps.max_steps as f64;
+        let close = 0.005 * self.substeps.tolerance;
         let mut taken = 0u64;
-        // Contacts reset inside this cycle: their damage restarts at D = 0,
-        // where dD/dY = D^α is unbounded, so they do not set the steps.
-        let mut reset = vec![false; next.y.len()];
-        while x < 1.0 {
-            let last = taken + 1 >= self.substeps.max_steps || x + h >= 1.0 - 1e-12;
-            x = if last { 1.0 } else { x + h };
-            let lambda = load_factor(x, p);
+        loop {
             // Each step's strains at the damage reached so far (the first
             // step's are the cycle's start unless the compressive half
             // moved it).
             if taken > 0 || r < 0.0 {
-                let p = self.evaluate_within(model, &next, &start)?;
-                request.events.solved(&next, &p);
-                solved = Some(p);
+                let solved = self.evaluate_within(model, &next, &start)?;
                 self.substep_solves += 1;
+                request.events.solved(&next, &solved);
+                plus.clone_from(&solved.strains.plus);
             }
+            let at_peak = x >= 1.0;
             taken += 1;
-            let plus = &solved.as_ref().unwrap_or(peak).strains.plus;
-            let mut largest = 0.0f64;
-            for c in 0..next.y.len() {
-                if next.broken[c] || next.damage[c] >= 1.0 || !model.specimen.damages(c) {
-                    continue;
-                }
-                let law = model.l2r_of(c);
-                let e = law.strain_power(lambda * scale * plus[c]);
-                if e > previous[c] {
-                    let before = next.damage[c];
-                    let y = next.y[c]
-                        + weight * model.damage_factor(c) * law.rise_of_powers(previous[c], e);
-                    next.set_y(law, c, y);
-                    if !reset[c] {
-                        largest = largest.max(next.damage[c] - before);
-                    }
-                }
-                previous[c] = e;
-            }
-            h = self.substeps.next_step(h, largest);
-            // A contact that reached D = 1 is reset or breaks here; the rest
-            // of the rise goes on on the changed lattice.
-            let at = request.cycle as f64 + (x - lo.powf(p)) / (1.0 - lo.powf(p));
-            if !self.inside_events(model, &mut next, at, request, &mut reset)? {
-                return Ok(None);
-            }
-        }
-        // At the peak the damage of the last step raises the strains again:
-        // solve and add that rise until it adds less than 1/200 of the
-        // tolerance; the state is then solved in full.
-        for _ in 0..self.substeps.max_steps {
-            let end = self.evaluate_within(model, &next, &start)?;
-            self.substep_solves += 1;
-            let mut largest = 0.0f64;
-            let mut raised = next.clone();
-            for c in 0..raised.y.len() {
-                if raised.broken[c] || raised.damage[c] >= 1.0 || !model.specimen.damages(c) {
-                    continue;
-                }
-                let law = model.l2r_of(c);
-                let e = law.strain_power(scale * end.strains.plus[c]);
-                if e > previous[c] {
-                    let before = raised.damage[c];
-                    let y = raised.y[c]
-                        + weight * model.damage_factor(c) * law.rise_of_powers(previous[c], e);
-                    raised.set_y(law, c, y);
-                    if !reset[c] {
-                        largest = largest.max(raised.damage[c] - before);
-                    }
-                    previous[c] = e;
-                }
-            }
-            if largest.is_nan() || largest <= 0.005 * self.substeps.tolerance {
+            let (first, points) = rise.first_failure(&next, &base, &plus, &frozen);
+            let target = if taken >= self.substeps.max_steps || x + h >= 1.0 - 1e-12 {
+                1.0
+            } else {
+                x + h
+            };
+            let end = first.min(target).max(x);
+            let trial = rise.trial(&next, &base, &plus, &frozen.reset, (end, &points));
+            let failed = |c: usize| !trial.state.broken[c] && trial.state.damage[c] >= 1.0;
+            let largest = (0..next.y.len())
+                .filter(|&c| !frozen.reset[c] && !failed(c))
+                .map(|c| trial.state.damage[c] - next.damage[c])
+                .fold(0.0f64, f64::max);
+            let any_failed = (0..next.y.len()).any(failed);
+            // At the peak the damage of the last step raised the strains
+            // again: solved again until that rise adds less than 1/200 of
+            // the tolerance (a cycle of one step keeps its held damage).
+            if at_peak && !any_failed && (steps == 1 || largest.is_nan() || largest <= close) {
                 break;
             }
-            request.events.solved(&next, &end);
-            next = raised;
-            if !self.inside_events(
-                model,
-                &mut next,
-                request.cycle as f64 + 1.0,
-                request,
-                &mut reset,
-            )? {
-                return Ok(None);
+            next = trial.state;
+            base = trial.base;
+            climbed
+                .iter_mut()
+                .zip(&trial.gained)
+                .for_each(|(y, g)| *y += g);
+            for c in (0..next.y.len()).filter(|&c| frozen.reset[c]) {
+                frozen.climb[c] += trial.gained[c];
+            }
+            x = end;
+            if steps > 1 {
+                h = self.substeps.next_step(h, largest).max(shortest);
+            }
+            if any_failed {
+                if model.paris.is_some() {
+                    // The energy paths close on the state at failure.
+                    let at_failure = self.evaluate_within(model, &next, &start)?;
+                    self.substep_solves += 1;
+                    request.events.solved(&next, &at_failure);
+                }
+                // The contacts at D = 1 are reset or break here; the rest of
+                // the rise goes on on the changed lattice.
+                let at = request.cycle as f64 + (x - x_lo) / (1.0 - x_lo);
+                let clock = (request.cycle as f64, x_lo);
+                if !self.inside_events(
+                    model,
+                    &mut next,
+                    at,
+                    request,
+                    (&mut frozen, clock),
+                    &climbed,
+                )? {
+                    return Ok(None);
+                }
+            }
+            if taken >= 2 * self.substeps.max_steps {
+                break;
             }
         }
+        let kept: Vec<usize> = (0..next.y.len()).filter(|&c| frozen.reset[c]).collect();
+        request.events.restart_paths(&kept);
         let end = self.evaluate(model, &next)?;
         Ok(Some((next, end)))
     }
@@ -314,7 +326,8 @@ impl QuasiStaticStepper {
         state: &mut DamageState,
         at: f64,
         request: &mut StepRequest,
-        reset: &mut [bool],
+        (frozen, clock): (&mut Frozen, (f64, f64)),
+        climbed: &[f64],
     ) -> Result<bool, RunError> {
         let failed: Vec<usize> = (0..state.y.len())
             .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
@@ -322,12 +335,31 @@ impl QuasiStaticStepper {
         if failed.is_empty() {
             return Ok(true);
         }
-        let Some(events) = request.events.resolve(state, at)? else {
+        let Some(events) = request.events.resolve(state, at, climbed)? else {
             return Ok(true);
         };
-        for c in failed {
+        // The contacts reset here stay at D = 0 for the rest of the rise; a
+        // tip that waits for its Paris cycles may break where its sawtooth
+        // next reaches D = 1 after it has them (at constant amplitude: a
+        // load history's Paris clock is not in cycles).
+        let (cycle, x_lo) = clock;
+        let to_x = |t: f64| x_lo + (t - cycle) * (1.0 - x_lo);
+        for &c in &failed {
             if !state.broken[c] {
-                reset[c] = true;
+                frozen.freeze(c);
+            }
+        }
+        if self.load.is_none() {
+            for &(c, wake, cycles) in &events.waits {
+                frozen.wait(c, to_x(wake), cycles);
+            }
+            for r in &events.ruptures {
+                for n in model.lattice.neighbours(r.contact).map(|n| n.idx()) {
+                    if frozen.reset[n] && frozen.paris[n].is_finite() {
+                        let cycles = frozen.paris[n];
+                        frozen.wait(n, to_x(at + cycles), cycles);
+                    }
+                }
             }
         }
         if events.separated {

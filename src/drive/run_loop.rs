@@ -366,14 +366,27 @@ impl CycleEvents for Within<'_, '_> {
         }
     }
 
-    fn resolve(&mut self, state: &mut DamageState, at: f64) -> Result<Option<Events>, RunError> {
+    fn resolve(
+        &mut self,
+        state: &mut DamageState,
+        at: f64,
+        climbed: &[f64],
+    ) -> Result<Option<Events>, RunError> {
         let Some(g) = self.growth.as_mut() else {
             return Ok(None);
         };
         if !state.has_failed_intact() {
             return Ok(None);
         }
-        let rate_d = Growth::damage_rates(|c| self.model.l2r_of(c), self.before, &state.y, 1);
+        let rate_d = Growth::damage_rates(|c| self.model.l2r_of(c), self.before, climbed, 1);
+        // A contact reset inside the cycle stays at D = 0 for the rest of
+        // its rise: its energy path is kept (it adds nothing at a fixed
+        // stiffness) for a rupture later in the rise, and restarted at the
+        // cycle's end.
+        let kept: Vec<(usize, f64)> = (0..state.y.len())
+            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+            .map(|c| (c, g.energy[c]))
+            .collect();
         let events = resolve_events(
             self.model,
             g,
@@ -383,8 +396,21 @@ impl CycleEvents for Within<'_, '_> {
             &rate_d,
             self.observers,
         )?;
+        if let Some(g) = self.growth.as_mut() {
+            for (c, e) in kept {
+                if !state.broken[c] {
+                    g.energy[c] = e;
+                }
+            }
+        }
         self.collected.push(events.clone());
         Ok(Some(events))
+    }
+
+    fn restart_paths(&mut self, contacts: &[usize]) {
+        if let Some(g) = self.growth.as_mut() {
+            contacts.iter().for_each(|&c| g.restart_path(c));
+        }
     }
 
     fn progress(&mut self, fraction: f64) {
@@ -429,6 +455,7 @@ fn resolve_events(
         separated: false,
         fragment: None,
         ruptures: Vec::new(),
+        waits: resolution.waits.clone(),
     };
     if !resolution.ruptures.is_empty() {
         let conn = connectivity(&model.lattice, state, &model.specimen.boundary);

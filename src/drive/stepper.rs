@@ -29,6 +29,9 @@ pub struct Events {
     /// After ruptures: the particles that left as fragments (their
     /// contacts are now broken).
     pub fragment: Option<Vec<bool>>,
+    /// The tips reset because Paris had not had its cycles: contact, the
+    /// time from which it has them, the cycles it needs.
+    pub waits: Vec<(usize, f64, f64)>,
 }
 
 /// The crack rules, for a stepper that resolves events inside a cycle: the
@@ -39,8 +42,19 @@ pub trait CycleEvents {
     fn solved(&mut self, state: &DamageState, peak: &Peak);
 
     /// Resolves the contacts of `state` at D = 1 at time `at` (fractional
-    /// cycles); None when there is none or no crack law.
-    fn resolve(&mut self, state: &mut DamageState, at: f64) -> Result<Option<Events>, RunError>;
+    /// cycles); None when there is none or no crack law. The tips' dD/dN
+    /// come from `climbed`: each contact's Y at the step's start plus all
+    /// it gained in the step, resets inside the step not subtracted.
+    fn resolve(
+        &mut self,
+        state: &mut DamageState,
+        at: f64,
+        climbed: &[f64],
+    ) -> Result<Option<Events>, RunError>;
+
+    /// The contacts reset inside a resolved cycle kept their energy paths
+    /// (they stay at D = 0 for the rest of its rise): restarted at its end.
+    fn restart_paths(&mut self, contacts: &[usize]);
 
     /// Reports the fraction of a long step that is done.
     fn progress(&mut self, fraction: f64);

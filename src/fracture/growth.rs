@@ -103,6 +103,10 @@ pub struct Resolution {
     pub resets: usize,
     /// A tip whose K_max reached the toughness: unstable fracture.
     pub unstable: bool,
+    /// The tips reset because Paris had not had its cycles yet: each with
+    /// the time (the clock of `at`) from which it holds and the cycles it
+    /// needs, `da / (c ΔK^m)`.
+    pub waits: Vec<(usize, f64, f64)>,
 }
 
 impl Resolution {
@@ -203,6 +207,13 @@ impl Growth {
         self.previous = Some(field.clone());
     }
 
+    /// Restarts contact `c`'s energy path (it was reset): Σ g = 0, and the
+    /// triangle to the next peak is not added.
+    pub fn restart_path(&mut self, c: usize) {
+        self.energy[c] = 0.0;
+        self.restart[c] = true;
+    }
+
     /// dD/dN of every contact over a step of `cycles` cycles, from its
     /// damage `before` and its Y `after` the step: the law's own increment,
     /// not capped at D = 1. (With the cap, the contact that reaches D = 1
@@ -266,6 +277,7 @@ impl Growth {
             .collect();
         let mut out = Resolution::default();
         let mut broke = Vec::new();
+        let mut waiting = Vec::new();
         for (&c, &tip) in at_one.iter().zip(&tips) {
             let k = c.idx();
             let mut breaks = false;
@@ -291,6 +303,9 @@ impl Growth {
                     out.unstable = true;
                 }
                 let above_threshold = self.paris.threshold.is_none_or(|th| delta_k_now >= th);
+                if above_threshold && dadn > 0.0 && dadn * n_c < da {
+                    waiting.push((k, da / dadn));
+                }
                 if above_threshold && dadn * n_c >= da {
                     breaks = true;
                     let m = l.midpoint(c);
@@ -302,8 +317,7 @@ impl Growth {
                 state.broken[k] = true;
             } else {
                 state.set_y(model.l2r_of(k), k, 0.0);
-                self.energy[k] = 0.0;
-                self.restart[k] = true;
+                self.restart_path(k);
                 out.resets += 1;
             }
         }
@@ -312,6 +326,10 @@ impl Growth {
                 self.since[n.idx()] = at;
             }
         }
+        out.waits = waiting
+            .into_iter()
+            .map(|(k, cycles)| (k, self.since[k] + cycles, cycles))
+            .collect();
         let crack_length = model.crack_length(state);
         out.ruptures = broke
             .into_iter()
