@@ -624,16 +624,8 @@ fn crack_events_inside_cycles_follow_paris() {
     // integrated with Tada's K (measured 85 cycles against 78.3; 77 at
     // d = 1 mm and 80 at 0.5 mm, docs/model.md). A tip breaks at its Paris
     // time, not at the first cycle's end after it.
-    use demfat::case::WithinCycle;
-    use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
-    let mut case = centre_cracked_plate(0.010, 0.002);
-    case.paris = Some(ARTICLE_PARIS);
-    case.stop.crack_length = Some(0.020);
-    case.stop.stiffness_ratio = None;
-    case.stop.max_cycles = 400;
-    case.solver.substeps.mode = WithinCycle::Events;
-    let events = simulate(&case).unwrap();
-    assert_eq!(events.stop, demfat::StopReason::CrackLength);
+    use demfat::studies::fixtures::ARTICLE_PARIS;
+    let (case, events) = cracked_plate_to(0.002, 0.020, demfat::case::WithinCycle::Events);
     let paris = demfat::theory::paris_cycles(
         ARTICLE_PARIS.c,
         ARTICLE_PARIS.m,
@@ -656,8 +648,25 @@ fn crack_events_inside_cycles_follow_paris() {
     assert_eq!(events.ruptures.len(), 20);
 }
 
-/// Runs `path` into `dir/full`, and into `dir/part` interrupted once the
-/// crack has grown and resumed: the same history and events.
+/// The centre-cracked plate (a0 = 10 mm, diameter `d`) with the article's
+/// Paris law, run to a = `until` with the within-cycle scheme `mode`.
+fn cracked_plate_to(
+    d: f64,
+    until: f64,
+    mode: demfat::case::WithinCycle,
+) -> (demfat::case::Case, demfat::RunResult) {
+    use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
+    let mut case = centre_cracked_plate(0.010, d);
+    case.paris = Some(ARTICLE_PARIS);
+    case.stop.crack_length = Some(until);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 400;
+    case.solver.substeps.mode = mode;
+    let result = simulate(&case).unwrap();
+    assert_eq!(result.stop, demfat::StopReason::CrackLength);
+    (case, result)
+}
+
 #[test]
 fn resolved_cycles_resolve_crack_events_at_their_load_step() {
     // The centre-cracked plate at d = 4 mm, a0 = 10 mm to a = 18 mm, with
@@ -666,15 +675,7 @@ fn resolved_cycles_resolve_crack_events_at_their_load_step() {
     // D = 0 for the rest of it: 16 resets for the 8 ruptures (measured; 68
     // cycles, held 81).
     use demfat::case::WithinCycle;
-    use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
-    let mut case = centre_cracked_plate(0.010, 0.004);
-    case.paris = Some(ARTICLE_PARIS);
-    case.stop.crack_length = Some(0.018);
-    case.stop.stiffness_ratio = None;
-    case.stop.max_cycles = 400;
-    case.solver.substeps.mode = WithinCycle::Resolved;
-    let resolved = simulate(&case).unwrap();
-    assert_eq!(resolved.stop, demfat::StopReason::CrackLength);
+    let (_, resolved) = cracked_plate_to(0.004, 0.018, WithinCycle::Resolved);
     let last = resolved.history.last().unwrap();
     let ruptures = resolved.ruptures.len() as u64;
     assert!(ruptures >= 4, "{ruptures} ruptures");
@@ -684,8 +685,7 @@ fn resolved_cycles_resolve_crack_events_at_their_load_step() {
         last.resets
     );
     assert!(last.substeps > 0);
-    case.solver.substeps.mode = WithinCycle::Held;
-    let held = simulate(&case).unwrap();
+    let (_, held) = cracked_plate_to(0.004, 0.018, WithinCycle::Held);
     let ratio = resolved.cycles() as f64 / held.cycles() as f64;
     assert!(
         (0.8..1.2).contains(&ratio),
