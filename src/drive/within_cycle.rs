@@ -1,25 +1,37 @@
-//! Sub-cycle resolution of the damage (SPEC §4a).
+//! Sub-cycle resolution of the damage and of the crack rules (SPEC §4a).
 //!
 //! Held (the cycle-by-cycle scheme of SPEC §3), a cycle adds to every
-//! contact the ΔY of its equivalent strain at the start-of-cycle damage.
-//! Where ε̄ grows as D grows (edges, crack tips, imposed stress) that
-//! under-predicts a cycle whose ΔD is large. Resolved, such a cycle's load
-//! rise is split into load steps `λ_1 < … < λ_K = 1`, each solved with the
-//! damage reached so far; each contact adds the exact Y of its rise of ε̄
-//! over the step, `C/(β+1) (ε̄_k^(β+1) - ε̄_(k-1)^(β+1))` when positive, with
+//! contact the ΔY of its equivalent strain at the start-of-cycle damage,
+//! and the crack rules run at its peak. Where ε̄ grows as D grows (edges,
+//! crack tips, imposed stress) that under-predicts a cycle whose ΔD is
+//! large, and a tip breaks at most once a cycle.
+//!
+//! Events ([`WithinCycle::Events`]): the damage held, but the rise ends
+//! where the first contact reaches D = 1 ([`failure_point`]: with one
+//! solve's strains, each contact's Y grows linearly in its strain power);
+//! there the crack rules run (through
+//! [`crate::drive::stepper::CycleEvents`], N_c in fractional cycles) and
+//! the rest of the rise goes on on the changed lattice.
+//!
+//! Resolved ([`WithinCycle::Resolved`]): as events, and a cycle whose
+//! predicted ΔD exceeds the tolerance has its rise split into load steps
+//! `λ_1 < … < λ_K = 1`, each solved with the damage reached so far; each
+//! contact adds the exact Y of its rise of ε̄ over the step,
+//! `C/(β+1) (ε̄_k^(β+1) - ε̄_(k-1)^(β+1))` when positive, with
 //! `ε̄_k = λ_k ε̄⁺(D_(k-1))` (the structure is linear at fixed D). The steps
 //! are taken in `x = λ^(β+1)`, in which a step adds the same Y at fixed
 //! damage: the first is `1/K` of the rise, K the cycle's predicted largest
 //! ΔD (from the start-of-cycle rates) over the tolerance, and each next one
 //! is scaled by the tolerance over the largest ΔD the last step gave
 //! ([`Substeps::next_step`]), so that steps shrink where damage
-//! accelerates. A cycle whose predicted ΔD is within the tolerance stays
-//! one solve and gives the held result bit for bit. The compressive half
-//! of a cycle with R < 0 is added first, at the start-of-cycle damage.
-//! With a crack law, the contacts that reach D = 1 at a step are reset or
-//! break there (the run loop's crack rules, through
-//! [`crate::drive::stepper::CycleEvents`]), N_c counted in fractional
-//! cycles, and the rest of the rise goes on on the changed lattice.
+//! accelerates. A cycle whose predicted ΔD is within the tolerance and in
+//! which nothing fails stays one solve and gives the held result bit for
+//! bit. The compressive half of a cycle with R < 0 is added first, at the
+//! start-of-cycle damage.
+//!
+//! A contact reset inside a rise stays at D = 0 for the rest of it
+//! ([`Frozen`]), but for a tip that waits for its Paris time
+//! ([`sawtooth_point`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -126,10 +138,10 @@ pub struct Trial {
     pub gained: Vec<f64>,
 }
 
-/// The contacts reset inside a resolved cycle: at D = 0 for the rest of
-/// its rise (reset again and again, their D would be a sawtooth with no
-/// fixed point), except that a tip reset before its Paris cycles breaks
-/// where that sawtooth would next reach D = 1 once they are had.
+/// The contacts reset inside a cycle's rise: at D = 0 for the rest of it
+/// (reset at every D = 1 they pass, their D would be a sawtooth, each tooth
+/// a solve), except that a tip reset before its Paris cycles breaks where
+/// that sawtooth would next reach D = 1 once it has had them.
 #[derive(Clone, Debug)]
 pub struct Frozen {
     /// Reset in this rise.
@@ -179,10 +191,11 @@ impl Rise<'_> {
             .strain_power(lambda * self.scale * plus[c])
     }
 
-    /// Where the first contact of `state` not in `again` reaches D = 1
-    /// (1 when none does by the peak) with the strains at unit load
-    /// `plus`, and each contact's own point; each contact's strain power
-    /// is `base` now.
+    /// Where the first contact of `state` reaches D = 1 (1 when none does
+    /// by the peak) with the strains at unit load `plus`, and each
+    /// contact's own point; each contact's strain power is `base` now. A
+    /// contact in `frozen` counts at its sawtooth point only
+    /// ([`sawtooth_point`]; none unless it waits for its Paris time).
     pub fn first_failure(
         &self,
         state: &DamageState,
