@@ -528,6 +528,47 @@ fn resolved_cycles_follow_the_explicit_damage() {
     assert_eq!(held.history[2].substeps, 0);
 }
 
+#[test]
+fn resolved_cycles_follow_the_explicit_damage_at_a_quarter_poisson() {
+    // SPEC §4a with ν = 0.25 (no kt clamp), 3 cycles. The explicit run
+    // needs dashpots of 0.3 N·s/m here: at the bundled 0.0295 the plate
+    // rings and over-damages (D_max 0.62 after cycle 1, failed in cycle
+    // 2; at ν = 1/3 the two dashpots agree to 4 digits). Held, the largest
+    // D lags by 5 %; resolved at the default tolerance, within 0.5 %
+    // (measured -0.08 % for cycles 1-3, -0.52 % at cycle 9), the stiffness
+    // within 0.1 %.
+    use demfat::case::WithinCycle;
+    let mut explicit = bundled("explicit_small_plate.toml");
+    explicit.material.poisson = 0.25;
+    explicit.solver.damping = Some(0.3);
+    explicit.stop.max_cycles = 3;
+    let ex = demfat::studies::validate::simulate(&explicit);
+    let mut held = explicit.clone();
+    held.solver.kind = demfat::case::SolverKind::Quasistatic;
+    held.solver.damping = None;
+    let mut resolved = held.clone();
+    resolved.solver.substeps.mode = WithinCycle::Resolved;
+    let held = demfat::studies::validate::simulate(&held);
+    let resolved = demfat::studies::validate::simulate(&resolved);
+    for n in 1..=3 {
+        let (e, h, r) = (&ex.history[n], &held.history[n], &resolved.history[n]);
+        let gap = |q: &demfat::HistoryRow| q.damage_max / e.damage_max - 1.0;
+        assert!(
+            gap(h) < -0.04,
+            "cycle {n}: held {} against {}",
+            h.damage_max,
+            e.damage_max
+        );
+        assert!(
+            gap(r).abs() < 0.005,
+            "cycle {n}: resolved {} against {}",
+            r.damage_max,
+            e.damage_max
+        );
+        assert!((r.stiffness_ratio / e.stiffness_ratio - 1.0).abs() < 0.001);
+    }
+}
+
 /// The small plate at 250 Hz (ten times fewer steps a cycle) for `cycles`
 /// cycles, with the blocks `(cycles, scale of the amplitude)` if any.
 fn fast_small_plate(cycles: u64, blocks: &[(u64, f64)]) -> Case {
