@@ -210,8 +210,14 @@ pub struct Dashpots<'a> {
     pub tangential: f64,
 }
 
-/// Contacts per parallel work item.
-const CHUNK: usize = 2048;
+/// Items per parallel work item for `n` items: an equal share for each of
+/// the pool's threads, at least `least` (a work item costs a hand-over
+/// between threads, a few µs; every item is computed alone from inputs it
+/// only reads, so the results do not depend on the split).
+pub fn share(n: usize, least: usize) -> usize {
+    n.div_ceil(4 * rayon::current_num_threads().max(1))
+        .max(least)
+}
 
 impl ContactField {
     /// Evaluates the contact law on the full displacement vector `u`
@@ -250,15 +256,16 @@ impl ContactField {
         }
         let r = lattice.radius();
         let cs = &lattice.contacts;
+        let chunk = share(nc, 1024);
         self.dn
-            .par_chunks_mut(CHUNK)
-            .zip(self.dt.par_chunks_mut(CHUNK))
-            .zip(self.normal.par_chunks_mut(CHUNK))
-            .zip(self.shear.par_chunks_mut(CHUNK))
+            .par_chunks_mut(chunk)
+            .zip(self.dt.par_chunks_mut(chunk))
+            .zip(self.normal.par_chunks_mut(chunk))
+            .zip(self.shear.par_chunks_mut(chunk))
             .enumerate()
             .for_each(|(k, (((dn, dt), normal), shear))| {
                 for l in 0..dn.len() {
-                    let c = k * CHUNK + l;
+                    let c = k * chunk + l;
                     let frame = ContactFrame {
                         n: [cs.nx[c], cs.ny[c]],
                         radius: r,

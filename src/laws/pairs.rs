@@ -13,7 +13,7 @@
 use crate::lattice::ids::ContactId;
 use crate::lattice::tensor::Sym2;
 use crate::lattice::Lattice;
-use crate::laws::contact::ContactField;
+use crate::laws::contact::{share, ContactField};
 use crate::laws::material::Elastic;
 
 /// Fixed geometry of every pair, computed once per lattice.
@@ -147,17 +147,18 @@ impl PairField {
         self.exists.resize(np, false);
         self.equivalent.resize(np, [0.0; 2]);
         let constants = PairConstants::of(&inputs);
+        let chunk = share(np, 1024);
         self.strain
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(self.stress.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.damage.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.exists.par_chunks_mut(PAIR_CHUNK))
-            .zip(self.equivalent.par_chunks_mut(PAIR_CHUNK))
+            .par_chunks_mut(chunk)
+            .zip(self.stress.par_chunks_mut(chunk))
+            .zip(self.damage.par_chunks_mut(chunk))
+            .zip(self.exists.par_chunks_mut(chunk))
+            .zip(self.equivalent.par_chunks_mut(chunk))
             .enumerate()
             .for_each(
                 |(k, ((((strain_out, stress_out), damage_out), exists_out), eq_out))| {
                     for l in 0..strain_out.len() {
-                        let p = k * PAIR_CHUNK + l;
+                        let p = k * chunk + l;
                         let pair = &lattice.pairs.contacts[p];
                         let (local, d_pair) = pair_stress(&inputs, constants, p);
                         let exists = !broken[pair[0].idx()] && !broken[pair[1].idx()];
@@ -183,9 +184,6 @@ impl PairField {
         (a, b)
     }
 }
-
-/// Pairs per parallel work item.
-const PAIR_CHUNK: usize = 2048;
 
 /// The factors of [`pair_stress`] that are the same for every pair: the
 /// cut's area `d t` (m²) and `E0/(1-ν)` (Pa), computed once per pass.
@@ -265,20 +263,19 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     use rayon::prelude::*;
     out.resize(lattice.pairs.len(), 0.0);
     let constants = PairConstants::of(&inputs);
-    out.par_chunks_mut(PAIR_CHUNK)
-        .enumerate()
-        .for_each(|(k, chunk)| {
-            for (l, e) in chunk.iter_mut().enumerate() {
-                let p = k * PAIR_CHUNK + l;
-                let pair = &lattice.pairs.contacts[p];
-                *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
-                    -1.0
-                } else {
-                    let (stress, d_pair) = pair_stress(&inputs, constants, p);
-                    equivalent_plus(&stress, d_pair, elastic.young)
-                };
-            }
-        });
+    let size = share(out.len(), 1024);
+    out.par_chunks_mut(size).enumerate().for_each(|(k, chunk)| {
+        for (l, e) in chunk.iter_mut().enumerate() {
+            let p = k * size + l;
+            let pair = &lattice.pairs.contacts[p];
+            *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
+                -1.0
+            } else {
+                let (stress, d_pair) = pair_stress(&inputs, constants, p);
+                equivalent_plus(&stress, d_pair, elastic.young)
+            };
+        }
+    });
 }
 
 /// Mean of `value(p)` over the pairs `p` of contact `c` where it is `Some`
@@ -364,7 +361,7 @@ impl ContactStrains {
             .par_iter_mut()
             .zip(self.minus.par_iter_mut())
             .enumerate()
-            .with_min_len(1024)
+            .with_min_len(share(nc, 512))
             .for_each(|(c, (plus, minus))| {
                 let c = ContactId::from_usize(c);
                 let exists = |p: usize| pairs.exists[p];

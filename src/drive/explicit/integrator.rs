@@ -159,9 +159,6 @@ pub fn disc_mass(density: f64, radius: f64, thickness: f64) -> (f64, f64) {
     (m, 0.5 * m * radius * radius)
 }
 
-/// Particles per parallel work item.
-const CHUNK: usize = 512;
-
 impl Dynamics {
     /// Starts from the quasi-static solution: `u = λ(0) u_peak`,
     /// `v(-dt/2) = λ'(-dt/2) u_peak`, so the motion starts without a shock.
@@ -283,13 +280,14 @@ impl Dynamics {
         let field = &self.field;
         let (inverse_mass, motion) = (&self.inverse_mass, &self.motion);
         let incidence = &self.incidence;
+        let chunk = crate::laws::contact::share(self.u.len() / 3, 256);
         self.u
-            .par_chunks_mut(3 * CHUNK)
-            .zip(self.v.par_chunks_mut(3 * CHUNK))
+            .par_chunks_mut(3 * chunk)
+            .zip(self.v.par_chunks_mut(3 * chunk))
             .enumerate()
             .for_each(|(k, (u, v))| {
                 for l in 0..u.len() / 3 {
-                    let p = k * CHUNK + l;
+                    let p = k * chunk + l;
                     let f = incidence.force(field, p);
                     for a in 0..3 {
                         let (g, local) = (3 * p + a, 3 * l + a);

@@ -183,6 +183,7 @@ fn grow_damage(
     let near = model.l2r.near_anchor();
     // The aggregates' own law and its series, where they have one.
     let phase = model.phase_law.as_ref().map(|p| (p, p.l2r.near_anchor()));
+    let size = crate::laws::contact::share(previous.len(), 512);
     state
         .y
         .par_iter_mut()
@@ -192,7 +193,7 @@ fn grow_damage(
         .zip(anchors.par_iter_mut())
         .zip(state.broken.par_iter())
         .enumerate()
-        .with_min_len(1024)
+        .with_min_len(size)
         .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
             let (l2r, near) = match &phase {
                 Some((p, series)) if p.contacts[c] => (&p.l2r, series),
