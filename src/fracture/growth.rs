@@ -489,6 +489,15 @@ mod tests {
                 assert_eq!(res.resets, 1);
                 assert_eq!(s.damage[tip.idx()], 0.0);
                 assert_eq!(g.energy[tip.idx()], 0.0);
+                // It waits for Paris from cycle 0 (the initial crack's N_c).
+                assert_eq!(res.waits.len(), 1);
+                let (c, wake, cycles) = res.waits[0];
+                assert_eq!(c, tip.idx());
+                assert_relative_eq!(cycles, paris_cycles, max_relative = 1e-12);
+                assert_relative_eq!(wake, paris_cycles, max_relative = 1e-12);
+            }
+            if breaks {
+                assert!(res.waits.is_empty());
             }
         }
     }
