@@ -491,41 +491,58 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `explicit` run as it is, then quasi-statically, held and resolved at the
+/// default tolerance.
+fn against_explicit(explicit: &Case) -> [demfat::RunResult; 3] {
+    let mut held = explicit.clone();
+    held.solver.kind = demfat::case::SolverKind::Quasistatic;
+    held.solver.damping = None;
+    let mut resolved = held.clone();
+    resolved.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
+    [explicit, &held, &resolved].map(demfat::studies::validate::simulate)
+}
+
+/// For cycles 1 to `cycles` of `[explicit, held, resolved]`: held's largest
+/// D below the explicit one by more than `held_lag`, resolved's within
+/// `close` of it, and resolved's stiffness within `stiffness`.
+fn assert_resolved_follows(
+    [ex, held, resolved]: &[demfat::RunResult; 3],
+    cycles: usize,
+    held_lag: f64,
+    close: f64,
+    stiffness: f64,
+) {
+    for n in 1..=cycles {
+        let (e, h, r) = (&ex.history[n], &held.history[n], &resolved.history[n]);
+        let gap = |q: &demfat::HistoryRow| q.damage_max / e.damage_max - 1.0;
+        assert!(
+            gap(h) < -held_lag,
+            "cycle {n}: held {} against {}",
+            h.damage_max,
+            e.damage_max
+        );
+        assert!(
+            gap(r).abs() < close,
+            "cycle {n}: resolved {} against {}",
+            r.damage_max,
+            e.damage_max
+        );
+        assert!((r.stiffness_ratio / e.stiffness_ratio - 1.0).abs() < stiffness);
+        assert!(r.substeps > h.substeps, "cycle {n}: no load steps");
+    }
+}
+
 #[test]
 fn resolved_cycles_follow_the_explicit_damage() {
     // SPEC §4a: the d = 4 mm plate (strain 2e-4, ν = 1/3) over 2 cycles.
     // Held, the largest D lags the explicit one by ~10 %; resolved in load
     // steps (default tolerance), within 1 % (measured -0.25 % and -0.32 %),
     // and the stiffness within 0.2 %.
-    use demfat::case::WithinCycle;
     let mut explicit = bundled("explicit_small_plate.toml");
     explicit.stop.max_cycles = 2;
-    let ex = demfat::studies::validate::simulate(&explicit);
-    let mut held = explicit.clone();
-    held.solver.kind = demfat::case::SolverKind::Quasistatic;
-    let mut resolved = held.clone();
-    resolved.solver.substeps.mode = WithinCycle::Resolved;
-    let held = demfat::studies::validate::simulate(&held);
-    let resolved = demfat::studies::validate::simulate(&resolved);
-    for n in 1..=2 {
-        let (e, h, r) = (&ex.history[n], &held.history[n], &resolved.history[n]);
-        let gap = |q: &demfat::HistoryRow| q.damage_max / e.damage_max - 1.0;
-        assert!(
-            gap(h) < -0.05,
-            "cycle {n}: held {} against {}",
-            h.damage_max,
-            e.damage_max
-        );
-        assert!(
-            gap(r).abs() < 0.01,
-            "cycle {n}: resolved {} against {}",
-            r.damage_max,
-            e.damage_max
-        );
-        assert!((r.stiffness_ratio / e.stiffness_ratio - 1.0).abs() < 0.002);
-        assert!(r.substeps > h.substeps, "cycle {n}: no load steps");
-    }
-    assert_eq!(held.history[2].substeps, 0);
+    let runs = against_explicit(&explicit);
+    assert_resolved_follows(&runs, 2, 0.05, 0.01, 0.002);
+    assert_eq!(runs[1].history[2].substeps, 0);
 }
 
 #[test]
@@ -537,36 +554,11 @@ fn resolved_cycles_follow_the_explicit_damage_at_a_quarter_poisson() {
     // D lags by 5 %; resolved at the default tolerance, within 0.5 %
     // (measured -0.08 % for cycles 1-3, -0.52 % at cycle 9), the stiffness
     // within 0.1 %.
-    use demfat::case::WithinCycle;
     let mut explicit = bundled("explicit_small_plate.toml");
     explicit.material.poisson = 0.25;
     explicit.solver.damping = Some(0.3);
     explicit.stop.max_cycles = 3;
-    let ex = demfat::studies::validate::simulate(&explicit);
-    let mut held = explicit.clone();
-    held.solver.kind = demfat::case::SolverKind::Quasistatic;
-    held.solver.damping = None;
-    let mut resolved = held.clone();
-    resolved.solver.substeps.mode = WithinCycle::Resolved;
-    let held = demfat::studies::validate::simulate(&held);
-    let resolved = demfat::studies::validate::simulate(&resolved);
-    for n in 1..=3 {
-        let (e, h, r) = (&ex.history[n], &held.history[n], &resolved.history[n]);
-        let gap = |q: &demfat::HistoryRow| q.damage_max / e.damage_max - 1.0;
-        assert!(
-            gap(h) < -0.04,
-            "cycle {n}: held {} against {}",
-            h.damage_max,
-            e.damage_max
-        );
-        assert!(
-            gap(r).abs() < 0.005,
-            "cycle {n}: resolved {} against {}",
-            r.damage_max,
-            e.damage_max
-        );
-        assert!((r.stiffness_ratio / e.stiffness_ratio - 1.0).abs() < 0.001);
-    }
+    assert_resolved_follows(&against_explicit(&explicit), 3, 0.04, 0.005, 0.001);
 }
 
 /// The small plate at 250 Hz (ten times fewer steps a cycle) for `cycles`

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
-use crate::drive::within_cycle::{Frozen, Rise, Substeps, WithinCycle};
+use crate::drive::within_cycle::{within_factors, Frozen, Rise, Substeps, WithinCycle, ACTIVE};
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::schedule::Load;
@@ -55,27 +55,6 @@ fn solve_peak_with(
     let field = ContactField::evaluate(&model.lattice, &model.law, factors, &u);
     let response = solver.dofs().response(&model.lattice, &u, &field);
     Ok(model.peak(state, u, field, response))
-}
-
-/// Inside a resolved cycle, a contact whose stiffness factor moved by less
-/// than this fraction of the sub-step tolerance keeps its start-of-cycle
-/// factor in the load steps' solves ([`within_factors`]).
-pub const ACTIVE: f64 = 0.25;
-
-/// The stiffness factors of the load steps of a resolved cycle that started
-/// at `start`: those `now` for the contacts whose factor moved by more
-/// than `threshold` (the few damaging fast, reset or broken in the cycle),
-/// the start-of-cycle ones for the others. The solver then corrects its
-/// factorisation for the few only (an exact low-rank update, a fraction of
-/// a refactorisation), and the others' ε̄ differ from a full solve's by
-/// the effect of a stiffness change below `threshold`. The cycle's end
-/// state is solved in full.
-pub fn within_factors(start: &[f64], now: &[f64], threshold: f64) -> Vec<f64> {
-    start
-        .iter()
-        .zip(now.iter().copied())
-        .map(|(&s0, s)| if (s - s0).abs() > threshold { s } else { s0 })
-        .collect()
 }
 
 /// Rates at the start of the last accepted step and its length, for the

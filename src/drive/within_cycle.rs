@@ -109,6 +109,27 @@ impl Substeps {
     }
 }
 
+/// Inside a cycle's rise, a contact whose stiffness factor moved by less
+/// than this fraction of the sub-step tolerance keeps its start-of-cycle
+/// factor in the load steps' solves ([`within_factors`]).
+pub const ACTIVE: f64 = 0.25;
+
+/// The stiffness factors of the solves inside a cycle that started
+/// at `start`: those `now` for the contacts whose factor moved by more
+/// than `threshold` (the few damaging fast, reset or broken in the cycle),
+/// the start-of-cycle ones for the others. The solver then corrects its
+/// factorisation for the few only (an exact low-rank update, a fraction of
+/// a refactorisation), and the others' ε̄ differ from a full solve's by
+/// the effect of a stiffness change below `threshold`. The cycle's end
+/// state is solved in full.
+pub fn within_factors(start: &[f64], now: &[f64], threshold: f64) -> Vec<f64> {
+    start
+        .iter()
+        .zip(now.iter().copied())
+        .map(|(&s0, s)| if (s - s0).abs() > threshold { s } else { s0 })
+        .collect()
+}
+
 /// One cycle's rise from the load factor `λ_lo`, in `x = λ^p` (`p` the
 /// matrix law's `β + 1`).
 pub struct Rise<'a> {
