@@ -44,6 +44,7 @@ pub mod lattice;
 pub mod laws;
 pub mod mesostructure;
 pub mod model;
+pub mod parallel;
 pub mod runner;
 pub mod solver;
 pub mod spectrum;

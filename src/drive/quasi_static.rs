@@ -272,14 +272,12 @@ impl QuasiStaticStepper {
                 }
                 // The contacts at D = 1 are reset or break here; the rest of
                 // the rise goes on on the changed lattice.
-                let at = request.cycle as f64 + (x - x_lo) / (1.0 - x_lo);
-                let clock = (request.cycle as f64, x_lo);
                 if !self.inside_events(
                     model,
                     &mut next,
-                    at,
+                    (x, x_lo),
                     request,
-                    (&mut frozen, clock),
+                    &mut frozen,
                     &climbed,
                 )? {
                     return Ok(None);
@@ -295,19 +293,23 @@ impl QuasiStaticStepper {
         Ok(Some((next, end)))
     }
 
-    /// The crack rules inside a resolved cycle at time `at` (cycles), when
+    /// The crack rules at the point `x` of a cycle's rise from `x_lo`, when
     /// a contact of `state` reached D = 1: fragments are anchored, the
-    /// contacts reset are marked in `reset`; false when the ruptures cut
-    /// the section.
+    /// contacts reset are frozen in `frozen` (with their wakes); false when
+    /// the ruptures cut the section.
     fn inside_events(
         &mut self,
         model: &Model,
         state: &mut DamageState,
-        at: f64,
+        (x, x_lo): (f64, f64),
         request: &mut StepRequest,
-        (frozen, clock): (&mut Frozen, (f64, f64)),
+        frozen: &mut Frozen,
         climbed: &[f64],
     ) -> Result<bool, RunError> {
+        // The time in cycles of the point `x` of a rise from `x_lo`, and back.
+        let cycle = request.cycle as f64;
+        let at = cycle + (x - x_lo) / (1.0 - x_lo);
+        let to_x = |t: f64| x_lo + (t - cycle) * (1.0 - x_lo);
         let failed: Vec<usize> = (0..state.y.len())
             .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
             .collect();
@@ -321,8 +323,6 @@ impl QuasiStaticStepper {
         // tip that waits for its Paris cycles may break where its sawtooth
         // next reaches D = 1 after it has them (at constant amplitude: a
         // load history's Paris clock is not in cycles).
-        let (cycle, x_lo) = clock;
-        let to_x = |t: f64| x_lo + (t - cycle) * (1.0 - x_lo);
         for &c in &failed {
             if !state.broken[c] {
                 frozen.freeze(c);

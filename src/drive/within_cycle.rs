@@ -151,9 +151,6 @@ pub struct Trial {
     pub state: DamageState,
     /// Each contact's strain power there.
     pub base: Vec<f64>,
-    /// Where the segment ends: 1 at the peak, else where the first contacts
-    /// reach D = 1.
-    pub x: f64,
     /// Y each contact's rise over the segment adds (also for the contacts
     /// reset earlier in the rise, which do not take it).
     pub gained: Vec<f64>,
@@ -275,7 +272,6 @@ impl Rise<'_> {
         let mut out = Trial {
             state: state.clone(),
             base: base.to_vec(),
-            x,
             gained: vec![0.0; state.y.len()],
         };
         for c in (0..state.y.len()).filter(|&c| self.live(state, c)) {

@@ -210,15 +210,6 @@ pub struct Dashpots<'a> {
     pub tangential: f64,
 }
 
-/// Items per parallel work item for `n` items: an equal share for each of
-/// the pool's threads, at least `least` (a work item costs a hand-over
-/// between threads, a few µs; every item is computed alone from inputs it
-/// only reads, so the results do not depend on the split).
-pub fn share(n: usize, least: usize) -> usize {
-    n.div_ceil(4 * rayon::current_num_threads().max(1))
-        .max(least)
-}
-
 impl ContactField {
     /// Evaluates the contact law on the full displacement vector `u`
     /// (3 DOF per particle: ux, uy, θ). `stiffness_factor[c]` is `1 - D`
@@ -256,7 +247,7 @@ impl ContactField {
         }
         let r = lattice.radius();
         let cs = &lattice.contacts;
-        let chunk = share(nc, 1024);
+        let chunk = crate::parallel::share(nc, 1024);
         self.dn
             .par_chunks_mut(chunk)
             .zip(self.dt.par_chunks_mut(chunk))

@@ -13,8 +13,9 @@
 use crate::lattice::ids::ContactId;
 use crate::lattice::tensor::Sym2;
 use crate::lattice::Lattice;
-use crate::laws::contact::{share, ContactField};
+use crate::laws::contact::ContactField;
 use crate::laws::material::Elastic;
+use crate::parallel::share;
 
 /// Fixed geometry of every pair, computed once per lattice.
 #[derive(Clone, Debug)]

@@ -280,7 +280,7 @@ impl Dynamics {
         let field = &self.field;
         let (inverse_mass, motion) = (&self.inverse_mass, &self.motion);
         let incidence = &self.incidence;
-        let chunk = crate::laws::contact::share(self.u.len() / 3, 256);
+        let chunk = crate::parallel::share(self.u.len() / 3, 256);
         self.u
             .par_chunks_mut(3 * chunk)
             .zip(self.v.par_chunks_mut(3 * chunk))

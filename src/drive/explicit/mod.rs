@@ -183,7 +183,7 @@ fn grow_damage(
     let near = model.l2r.near_anchor();
     // The aggregates' own law and its series, where they have one.
     let phase = model.phase_law.as_ref().map(|p| (p, p.l2r.near_anchor()));
-    let size = crate::laws::contact::share(previous.len(), 512);
+    let size = crate::parallel::share(previous.len(), 512);
     state
         .y
         .par_iter_mut()
