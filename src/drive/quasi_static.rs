@@ -17,7 +17,9 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::jump::{self, JumpParams};
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
-use crate::drive::within_cycle::{within_factors, Frozen, Rise, Substeps, WithinCycle, ACTIVE};
+use crate::drive::within_cycle::{
+    within_factors, Frozen, LastSolve, Rise, Substeps, WithinCycle, ACTIVE,
+};
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::schedule::Load;
@@ -218,13 +220,13 @@ impl QuasiStaticStepper {
         let shortest = (1.0 - x_lo) / self.substeps.max_steps as f64;
         let close = 0.005 * self.substeps.tolerance;
         let mut taken = 0u64;
+        let mut last = LastSolve::of(&start, peak);
         loop {
             // Each step's strains at the damage reached so far (the first
             // step's are the cycle's start unless the compressive half
             // moved it).
             if taken > 0 || r < 0.0 {
-                let solved = self.evaluate_within(model, &next, &start)?;
-                self.substep_solves += 1;
+                let solved = self.evaluate_within(model, &next, &start, &mut last)?;
                 request.events.solved(&next, &solved);
                 plus.clone_from(&solved.strains.plus);
             }
@@ -266,8 +268,7 @@ impl QuasiStaticStepper {
             if any_failed {
                 if model.paris.is_some() {
                     // The energy paths close on the state at failure.
-                    let at_failure = self.evaluate_within(model, &next, &start)?;
-                    self.substep_solves += 1;
+                    let at_failure = self.evaluate_within(model, &next, &start, &mut last)?;
                     request.events.solved(&next, &at_failure);
                 }
                 // The contacts at D = 1 are reset or break here; the rest of
@@ -354,20 +355,38 @@ impl QuasiStaticStepper {
         Ok(true)
     }
 
-    /// A solve inside a resolved cycle that started at the stiffness
-    /// factors `start`: [`Self::evaluate`] with [`within_factors`].
+    /// A solve inside a cycle that started at the stiffness factors
+    /// `start`: [`Self::evaluate`] with [`within_factors`]. Where those
+    /// are the `last` solve's, its displacements stand and only the pairs
+    /// are evaluated again (their stresses see the damage reached).
     fn evaluate_within(
         &mut self,
         model: &Model,
         state: &DamageState,
         start: &[f64],
+        last: &mut LastSolve,
     ) -> Result<Peak, SolveError> {
         let factors = within_factors(
             start,
             &model.stiffness_factors(state),
             self.substeps.tolerance * ACTIVE,
         );
-        self.evaluate_with(model, state, &factors)
+        if factors == last.factors {
+            let mut peak = model.peak(state, last.u.clone(), last.field.clone(), last.response);
+            if self.load.is_some() {
+                peak.rates = model.rates(state, &peak.strains, self.load);
+            }
+            return Ok(peak);
+        }
+        let peak = self.evaluate_with(model, state, &factors)?;
+        self.substep_solves += 1;
+        *last = LastSolve {
+            factors,
+            u: peak.u.clone(),
+            field: peak.field.clone(),
+            response: peak.response,
+        };
+        Ok(peak)
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is

@@ -35,8 +35,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::laws::contact::ContactField;
 use crate::model::state::DamageState;
-use crate::model::Model;
+use crate::model::{Model, Peak};
 
 /// How the damage of one cycle is integrated.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,6 +129,30 @@ pub fn within_factors(start: &[f64], now: &[f64], threshold: f64) -> Vec<f64> {
         .zip(now.iter().copied())
         .map(|(&s0, s)| if (s - s0).abs() > threshold { s } else { s0 })
         .collect()
+}
+
+/// The last solve inside a cycle: its stiffness factors and solution.
+pub struct LastSolve {
+    /// The stiffness factors it was solved with.
+    pub factors: Vec<f64>,
+    /// Its displacements, m and rad.
+    pub u: Vec<f64>,
+    /// Its contact field.
+    pub field: ContactField,
+    /// Its response (reaction force, N, or platen displacement, m).
+    pub response: f64,
+}
+
+impl LastSolve {
+    /// The cycle's start, solved at `peak` with the factors `start`.
+    pub fn of(start: &[f64], peak: &Peak) -> Self {
+        Self {
+            factors: start.to_vec(),
+            u: peak.u.clone(),
+            field: peak.field.clone(),
+            response: peak.response,
+        }
+    }
 }
 
 /// One cycle's rise from the load factor `λ_lo`, in `x = λ^p` (`p` the
