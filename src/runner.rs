@@ -14,6 +14,7 @@ use crate::drive::history::Limits;
 use crate::drive::observer::Observer;
 use crate::drive::quasi_static::{QuasiStaticSaved, QuasiStaticStepper};
 use crate::drive::run_loop::{self, Checkpoint, Checkpoints, RunError, RunResult, RunSettings};
+use crate::drive::within_cycle::WithinCycle;
 use crate::io::outputs::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::io::vtk::VtkSeries;
 use crate::model::Model;
@@ -226,6 +227,7 @@ pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings,
         density: case.density,
         frequency: case.loading.frequency,
         damage_interval: case.solver.damage_interval,
+        rules_within: case.solver.substeps.mode != WithinCycle::Held,
     })
 }
 

@@ -234,6 +234,108 @@ fn explicit_and_quasi_static_break_the_same_contacts_in_the_same_order() {
 }
 
 #[test]
+fn resolved_ruptures_follow_the_explicit_ones_within_two_cycles() {
+    // SPEC §4a's cracked cross-check, both modes with the rules where a
+    // contact reaches D = 1. The explicit run has dashpots of 0.3 N·s/m:
+    // at the bundled 0.0295 the waves of the first ruptures damage the new
+    // tips (their ruptures at cycle 97 against 99). Quasi-statically,
+    // resolved at a sub-step tolerance of 0.005 (0.02 / 0.01 / 0.005 /
+    // 0.0025 give cycles 73 / 71 / 69 / 69 and 106 / 102 / 100 / 100);
+    // explicit 69 and 99; held 76 and 111.
+    let mut explicit = bundled("explicit_cracked_plate.toml");
+    explicit.solver.damping = Some(0.3);
+    explicit.solver.substeps.mode = demfat::case::WithinCycle::Events;
+    explicit.stop.max_cycles = 101;
+    let mut quasi = explicit.clone();
+    quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
+    quasi.solver.damping = None;
+    quasi.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
+    quasi.solver.substeps.tolerance = 0.005;
+    let [ex, qs] = [&explicit, &quasi].map(demfat::studies::validate::simulate);
+    let order = |r: &demfat::drive::run_loop::RunResult| -> Vec<(u64, usize)> {
+        let mut v: Vec<(u64, usize)> = r
+            .ruptures
+            .iter()
+            .map(|e| (e.cycle, e.contact.idx()))
+            .collect();
+        v.sort();
+        v
+    };
+    let (a, b) = (order(&ex), order(&qs));
+    assert!(
+        a.len() >= 4 && b.len() >= 4,
+        "explicit {a:?}, quasi-static {b:?}"
+    );
+    for (x, y) in a[..4].iter().zip(&b[..4]) {
+        assert_eq!(x.1, y.1, "explicit {a:?}, quasi-static {b:?}");
+        assert!(x.0.abs_diff(y.0) <= 2, "explicit {a:?}, quasi-static {b:?}");
+    }
+}
+
+/// The times at which an explicit cycle asked for the crack rules.
+#[derive(Default)]
+struct RuleTimes(Vec<f64>);
+
+impl demfat::drive::stepper::CycleEvents for RuleTimes {
+    fn solved(&mut self, _: &demfat::model::state::DamageState, _: &demfat::model::Peak) {}
+    fn resolve(
+        &mut self,
+        _: &mut demfat::model::state::DamageState,
+        at: f64,
+        _: &[f64],
+    ) -> Result<Option<demfat::drive::stepper::Events>, demfat::RunError> {
+        self.0.push(at);
+        Ok(None)
+    }
+    fn restart_paths(&mut self, _: &[usize]) {}
+    fn progress(&mut self, _: f64) {}
+}
+
+#[test]
+fn explicit_rules_run_where_a_contact_reaches_failure_inside_the_cycle() {
+    // One contact of the small plate starts a hair below its Y at failure:
+    // it reaches D = 1 early in the first rise. With the rules within the
+    // cycle they are asked for at that time of the cycle (0 < at < 1, and
+    // again at each evaluation while it stays at D = 1, as nothing resolves
+    // it here); held, the stepper leaves them to the peak.
+    use demfat::drive::stepper::{StepRequest, Stepper};
+    let mut times = Vec::new();
+    for within in [
+        demfat::case::WithinCycle::Held,
+        demfat::case::WithinCycle::Events,
+    ] {
+        let mut case = bundled("explicit_small_plate.toml");
+        case.solver.substeps.mode = within;
+        let model = Model::from_case(&case).unwrap();
+        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
+        let mut state = demfat::model::state::DamageState::undamaged(model.lattice.contacts.len());
+        let mut peak = stepper.start(&model, &mut state).unwrap();
+        let c = (0..peak.strains.plus.len())
+            .max_by(|&a, &b| peak.strains.plus[a].total_cmp(&peak.strains.plus[b]))
+            .unwrap();
+        let law = model.l2r_of(c);
+        state.set_y(law, c, law.y_at_failure() * (1.0 - 1e-9));
+        let mut rules = RuleTimes::default();
+        let interrupt = std::sync::atomic::AtomicBool::new(false);
+        let mut request = StepRequest {
+            cycle: 0,
+            remaining: 1,
+            interrupt: &interrupt,
+            events: &mut rules,
+        };
+        stepper
+            .advance(&model, &mut state, &mut peak, &mut request)
+            .unwrap();
+        assert!(state.damage[c] >= 1.0);
+        times.push(rules.0);
+    }
+    assert!(times[0].is_empty(), "held: {:?}", times[0]);
+    let first = times[1].first().copied().unwrap_or(f64::NAN);
+    assert!(first > 0.0 && first < 0.5, "events: first at {first}");
+    assert!(times[1].windows(2).all(|w| w[1] > w[0]));
+}
+
+#[test]
 fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
     // At 5 Hz one cycle of the d = 4 mm plate is ~280 000 steps (seconds):
     // SIGINT once the row of cycle 0 is written, and the run stops inside

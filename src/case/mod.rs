@@ -514,7 +514,6 @@ fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
                 ("damage_tolerance", s.damage_tolerance.is_some()),
                 ("rate_tolerance", s.rate_tolerance.is_some()),
                 ("factorisation", s.factorisation.is_some()),
-                ("within_cycle", s.within_cycle.is_some()),
                 ("substep_tolerance", s.substep_tolerance.is_some()),
             ],
         ),

@@ -22,7 +22,7 @@ use crate::laws::damage::Anchor;
 use crate::laws::pairs::{
     mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField,
 };
-use crate::model::boundary::{head_reaction, DofMap};
+use crate::model::boundary::{head_reaction, Control, DofMap, Head};
 use crate::model::schedule::Load;
 use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
 use crate::model::{Model, Peak};
@@ -51,6 +51,9 @@ pub struct ExplicitSettings {
     pub frequency: f64,
     /// Damage evaluated every this many steps (and at every peak).
     pub damage_interval: u64,
+    /// The crack rules run at the damage evaluation where a contact
+    /// reaches D = 1 (false: at the peaks only).
+    pub rules_within: bool,
 }
 
 /// The critical step `2/ω_max` of the undamaged lattice, s.
@@ -220,6 +223,16 @@ fn grow_damage(
         });
 }
 
+/// The response of the motion's present state: the head's reaction under
+/// imposed displacement, else the platen's displacement.
+fn response_of(control: Control, head: &Head, model: &Model, dynamics: &Dynamics) -> f64 {
+    if control.prescribes_displacement() {
+        head_reaction(&model.lattice, &dynamics.field, head)
+    } else {
+        head.sign * dynamics.platen_displacement().unwrap_or(f64::NAN)
+    }
+}
+
 /// The explicit stepper's part of a checkpoint: the motion, the damage
 /// law's strain history, and the last peak's response and rates.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -387,6 +400,10 @@ impl Stepper for ExplicitStepper {
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
         let first_step = dynamics.steps;
         let y_start = state.y.clone();
+        // The Y each contact lost to resets inside the cycle (its climb is
+        // its Y plus that), and the contacts reset.
+        let mut lost = vec![0.0; state.y.len()];
+        let mut reset = Vec::new();
         while dynamics.steps < peak_step {
             if dynamics.steps.is_multiple_of(PROGRESS_STEPS) {
                 let done = (dynamics.steps - first_step) as f64 / (peak_step - first_step) as f64;
@@ -402,13 +419,36 @@ impl Stepper for ExplicitStepper {
             let at_peak = dynamics.steps == peak_step;
             if at_peak || dynamics.steps.is_multiple_of(settings.damage_interval) {
                 tracker.update(model, state, dynamics, true, at_peak);
+                if settings.rules_within && !at_peak && state.has_failed_intact() {
+                    // The energy paths close on this state; the rules run
+                    // at this time of the cycle.
+                    tracker.update(model, state, dynamics, false, true);
+                    let response = response_of(control, &head, model, dynamics);
+                    request
+                        .events
+                        .solved(state, &tracker.peak(dynamics, response, Vec::new()));
+                    let at = request.cycle as f64
+                        + (dynamics.steps - first_step) as f64 / (peak_step - first_step) as f64;
+                    let failed: Vec<(usize, f64)> = (0..state.y.len())
+                        .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+                        .map(|c| (c, state.y[c]))
+                        .collect();
+                    let climbed: Vec<f64> = state.y.iter().zip(&lost).map(|(y, l)| y + l).collect();
+                    if let Some(events) = request.events.resolve(state, at, &climbed)? {
+                        for &(c, y) in failed.iter().filter(|&&(c, _)| !state.broken[c]) {
+                            lost[c] += y;
+                            reset.push(c);
+                        }
+                        if events.separated {
+                            return Ok(Advance::Separated);
+                        }
+                        tracker.refresh_factors(model, state);
+                    }
+                }
             }
         }
-        let response = if control.prescribes_displacement() {
-            head_reaction(&model.lattice, &dynamics.field, &head)
-        } else {
-            head.sign * dynamics.platen_displacement().unwrap_or(f64::NAN)
-        };
+        request.events.restart_paths(&reset);
+        let response = response_of(control, &head, model, dynamics);
         if !response.is_finite() {
             return Err(RunError::Diverged {
                 cycle,
