@@ -227,6 +227,7 @@ pub fn explicit_settings(case: &Case, model: &Model) -> Result<ExplicitSettings,
         density: case.density,
         frequency: case.loading.frequency,
         damage_interval: case.solver.damage_interval,
+        strain_tolerance: case.solver.strain_tolerance,
         rules_within: case.solver.substeps.mode != WithinCycle::Held,
     })
 }

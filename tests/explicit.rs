@@ -336,6 +336,52 @@ fn explicit_rules_run_where_a_contact_reaches_failure_inside_the_cycle() {
 }
 
 #[test]
+fn the_damage_schedule_follows_the_damage_of_every_step() {
+    // cases/explicit_small_plate.toml over 3 cycles with the damage
+    // evaluated on the strain-tolerance schedule (0.001) against every
+    // step: the largest D within 0.1 % (measured -0.05 / -0.06 / -0.07 %),
+    // the stiffness within 0.05 % (0.02 %); coarser, 0.01 misses the
+    // largest D by 0.4-0.6 %, which the test would catch.
+    let mut every = bundled("explicit_small_plate.toml");
+    every.stop.max_cycles = 3;
+    let mut scheduled = every.clone();
+    scheduled.solver.strain_tolerance = Some(0.001);
+    let [a, b] = [&every, &scheduled].map(demfat::studies::validate::simulate);
+    for (x, y) in a.history.iter().zip(&b.history).skip(1) {
+        let d = y.damage_max / x.damage_max - 1.0;
+        let k = y.stiffness_ratio / x.stiffness_ratio - 1.0;
+        assert!(d.abs() < 1e-3, "cycle {}: D_max {d:e}", x.cycle);
+        assert!(k.abs() < 5e-4, "cycle {}: stiffness {k:e}", x.cycle);
+    }
+    assert_eq!(b.history.len(), 4);
+    // The schedule evaluates a fraction of the steps.
+    let model = Model::from_case(&scheduled).unwrap();
+    let mut stepper = demfat::runner::explicit_stepper(&scheduled, &model).unwrap();
+    let mut state = demfat::model::state::DamageState::undamaged(model.lattice.contacts.len());
+    let mut peak = {
+        use demfat::drive::stepper::Stepper;
+        stepper.start(&model, &mut state).unwrap()
+    };
+    let mut rules = RuleTimes::default();
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let mut request = demfat::drive::stepper::StepRequest {
+        cycle: 0,
+        remaining: 1,
+        interrupt: &interrupt,
+        events: &mut rules,
+    };
+    use demfat::drive::stepper::Stepper;
+    stepper
+        .advance(&model, &mut state, &mut peak, &mut request)
+        .unwrap();
+    let (evaluations, steps) = stepper.damage_evaluations().unwrap();
+    assert!(
+        evaluations > 100 && evaluations * 10 < steps,
+        "{evaluations} evaluations in {steps} steps"
+    );
+}
+
+#[test]
 fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
     // At 5 Hz one cycle of the d = 4 mm plate is ~280 000 steps (seconds):
     // SIGINT once the row of cycle 0 is written, and the run stops inside

@@ -92,6 +92,10 @@ pub struct Solver {
     pub damping: Option<f64>,
     /// Explicit: damage evaluated every this many steps (default 1).
     pub damage_interval: u64,
+    /// Explicit: damage evaluated where a contact's spring force has moved
+    /// by more than this fraction of the largest at the reference peak
+    /// since the last evaluation (None: every `damage_interval` steps).
+    pub strain_tolerance: Option<f64>,
     /// Quasi-static: factorisation updates (the default), a refactorisation
     /// at every solve, or reuse of older factors.
     pub factorisation: Factorisation,
@@ -358,6 +362,15 @@ impl Case {
                 "key 'solver.damage_interval' = {damage_interval}: must be >= 1 (steps)"
             )));
         }
+        let strain_tolerance = s
+            .strain_tolerance
+            .map(|t| in_open_unit("solver.strain_tolerance", t))
+            .transpose()?;
+        if strain_tolerance.is_some() && s.damage_interval.is_some() {
+            return Err(CaseError(
+                "keys 'solver.strain_tolerance' and 'solver.damage_interval' exclude each other: keep one".into(),
+            ));
+        }
 
         let st = &f.stop;
         if st.max_cycles < 1 {
@@ -463,6 +476,7 @@ impl Case {
                 time_step,
                 damping,
                 damage_interval: damage_interval as u64,
+                strain_tolerance,
                 factorisation: s.factorisation.unwrap_or(Factorisation::Update),
             },
             stop: Stop {
@@ -505,6 +519,7 @@ fn solver_keys(s: &raw::Solver) -> Result<bool, CaseError> {
                 ("time_step", s.time_step.is_some()),
                 ("damping", s.damping.is_some()),
                 ("damage_interval", s.damage_interval.is_some()),
+                ("strain_tolerance", s.strain_tolerance.is_some()),
             ],
         ),
         SolverKind::Explicit => (

@@ -190,6 +190,7 @@ pub struct Solver {
     pub time_step: Option<f64>,
     pub damping: Option<f64>,
     pub damage_interval: Option<i64>,
+    pub strain_tolerance: Option<f64>,
     pub factorisation: Option<Factorisation>,
     pub within_cycle: Option<WithinCycle>,
     pub substep_tolerance: Option<f64>,

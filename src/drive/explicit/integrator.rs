@@ -252,6 +252,11 @@ impl Dynamics {
         self.load.turning = Some(turning);
     }
 
+    /// The load factor λ at the current time.
+    pub fn load_factor(&self) -> f64 {
+        self.load.factor(self.time)
+    }
+
     /// The head's displacement along its axis, m (imposed stress or force
     /// only).
     pub fn platen_displacement(&self) -> Option<f64> {

@@ -6,9 +6,13 @@
 //! `damage_interval` steps and at every load peak. The history row of
 //! cycle N is read at the N-th peak, a quarter period into the cycle
 //! (SPEC §7); the crack rules run there, on the same per-cycle states as in
-//! the quasi-static mode.
+//! the quasi-static mode, and with [`ExplicitSettings::rules_within`] also
+//! at the damage evaluation where a contact reaches D = 1. With a strain
+//! tolerance the damage is evaluated on the schedule of [`schedule`]
+//! instead of every `damage_interval` steps.
 
 pub mod integrator;
+pub mod schedule;
 pub mod stable;
 
 use rayon::prelude::*;
@@ -28,6 +32,7 @@ use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
 use crate::model::{Model, Peak};
 use crate::solver::quasi_static::QuasiStatic;
 use integrator::{Damping, Dynamics, LoadHistory, MotionState, Turning};
+use schedule::DamageSchedule;
 
 /// Steps between two looks at the interrupt flag inside a cycle.
 const INTERRUPT_CHECK_STEPS: u64 = 1024;
@@ -51,6 +56,9 @@ pub struct ExplicitSettings {
     pub frequency: f64,
     /// Damage evaluated every this many steps (and at every peak).
     pub damage_interval: u64,
+    /// Instead of the interval: the damage schedule of [`schedule`] with
+    /// this tolerance.
+    pub strain_tolerance: Option<f64>,
     /// The crack rules run at the damage evaluation where a contact
     /// reaches D = 1 (false: at the peaks only).
     pub rules_within: bool,
@@ -78,6 +86,9 @@ pub struct DamageTracker {
     /// Scratch: `ε̄⁺` of every pair at the last evaluation between peaks.
     #[serde(skip)]
     pair_plus: Vec<f64>,
+    /// With a strain tolerance: when the damage is evaluated.
+    #[serde(default)]
+    schedule: Option<DamageSchedule>,
 }
 
 impl DamageTracker {
@@ -91,6 +102,7 @@ impl DamageTracker {
             factors: model.stiffness_factors(state),
             anchors: vec![Anchor::default(); state.y.len()],
             pair_plus: Vec::new(),
+            schedule: None,
         }
     }
 
@@ -114,6 +126,9 @@ impl DamageTracker {
     ) {
         let lattice = &model.lattice;
         self.anchors.resize(state.y.len(), Anchor::default());
+        if let Some(s) = self.schedule.as_mut().filter(|_| grow) {
+            s.evaluated(&dynamics.field);
+        }
         if full {
             self.pairs
                 .evaluate_into(model.pair_inputs(state, &dynamics.field));
@@ -305,6 +320,12 @@ impl ExplicitStepper {
         self
     }
 
+    /// With a strain tolerance: the damage evaluations so far, and the steps.
+    pub fn damage_evaluations(&self) -> Option<(u64, u64)> {
+        let s = self.tracker.as_ref()?.schedule.as_ref()?;
+        Some((s.evaluations(), self.dynamics.as_ref()?.steps))
+    }
+
     fn parts(&mut self) -> (&mut Dynamics, &mut DamageTracker) {
         match (self.dynamics.as_mut(), self.tracker.as_mut()) {
             (Some(d), Some(t)) => (d, t),
@@ -338,6 +359,9 @@ impl Stepper for ExplicitStepper {
             self.settings.dt,
         );
         let mut tracker = DamageTracker::new(model, state);
+        if let Some(tolerance) = self.settings.strain_tolerance {
+            tracker.schedule = Some(DamageSchedule::new(model, &reference.field, tolerance));
+        }
         // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
         dynamics.field.evaluate_into(
             &model.lattice,
@@ -415,9 +439,17 @@ impl Stepper for ExplicitStepper {
             {
                 return Ok(Advance::Interrupted);
             }
+            let turned = tracker
+                .schedule
+                .as_mut()
+                .is_some_and(|s| s.turns.tick(dynamics.load_factor()));
             dynamics.step(&model.lattice, &model.law, &tracker.factors);
             let at_peak = dynamics.steps == peak_step;
-            if at_peak || dynamics.steps.is_multiple_of(settings.damage_interval) {
+            let due = match &tracker.schedule {
+                None => dynamics.steps.is_multiple_of(settings.damage_interval),
+                Some(s) => turned || s.is_due(model, &dynamics.field),
+            };
+            if at_peak || due {
                 tracker.update(model, state, dynamics, true, at_peak);
                 if settings.rules_within && !at_peak && state.has_failed_intact() {
                     // The energy paths close on this state; the rules run
