@@ -439,6 +439,18 @@ fn a_resumed_explicit_run_continues_bit_for_bit() {
 }
 
 #[test]
+fn a_resumed_explicit_run_on_the_damage_schedule_continues_bit_for_bit() {
+    // The schedule's state (the forces of the last evaluation, the load's
+    // turns) goes into the checkpoint with the rest: resuming the small
+    // plate at cycles 2 and 4 repeats the uninterrupted run.
+    let mut case = bundled("explicit_small_plate.toml");
+    case.solver.strain_tolerance = Some(0.003);
+    case.stop.max_cycles = 5;
+    let (_, resumed) = checkpointed_run(&case, 2, |n| n == 2 || n == 4);
+    assert_eq!(resumed, 2);
+}
+
+#[test]
 fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
     // Between peaks the damage is grown from ε̄⁺ alone (no stored pair
     // stresses); at the peaks from the full pair field. Both must give the
@@ -617,11 +629,20 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     )
     .unwrap()
     .replace("max_cycles = 6", "max_cycles = 2");
-    let path = dir.join("small.toml");
-    std::fs::write(&path, text).unwrap();
+    // And with the damage schedule: its look at the forces decides which
+    // steps evaluate, so the same bits there too.
+    let scheduled = text.replace("damage_interval = 1 ", "strain_tolerance = 0.003 ");
+    assert_ne!(scheduled, text);
     let mut histories = Vec::new();
-    for threads in ["1", "2"] {
-        let out = dir.join(format!("t{threads}"));
+    for (name, text, threads) in [
+        ("small", &text, "1"),
+        ("small", &text, "2"),
+        ("scheduled", &scheduled, "1"),
+        ("scheduled", &scheduled, "2"),
+    ] {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join(format!("{name}{threads}"));
         let run = run_cli_args(&path, &out, &["--threads", threads]);
         assert!(
             run.status.success(),
@@ -636,6 +657,8 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
         histories.push(std::fs::read(out.join("history.csv")).unwrap());
     }
     assert_eq!(histories[0], histories[1]);
+    assert_eq!(histories[2], histories[3]);
+    assert_ne!(histories[0], histories[2]);
     std::fs::remove_dir_all(&dir).ok();
 }
 
