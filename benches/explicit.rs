@@ -1,7 +1,8 @@
 //! Benchmarks of the explicit dynamic mode on the article's plate
 //! (d = 2 mm, 2726 discs, 7961 contacts, 15 690 pairs): one time step with
 //! the damage evaluated (forces, gathering, integration, pair stresses,
-//! equivalent strains, Y increments), on 1 and 2 threads.
+//! equivalent strains, Y increments), on 1 and 2 threads; the motion alone,
+//! and with the damage schedule's look at the forces.
 //!
 //! `cargo bench --bench explicit`. Steps per second = 100 / the time shown.
 
@@ -75,6 +76,24 @@ fn steps(c: &mut Criterion) {
                             d.step(&model.lattice, &model.law, mid.factors());
                             mid.update(&model, &mut damaged, &d, true, false);
                         }
+                    })
+                })
+            },
+        );
+        let mut schedule =
+            demfat::drive::explicit::schedule::DamageSchedule::new(&model, &peak.field, 0.003);
+        schedule.evaluated(&d.field);
+        g.bench_function(
+            format!("{threads} thread(s), motion and the schedule's look"),
+            |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let mut due = 0;
+                        for _ in 0..100 {
+                            d.step(&model.lattice, &model.law, tracker.factors());
+                            due += usize::from(schedule.is_due(&model, &d.field));
+                        }
+                        due
                     })
                 })
             },

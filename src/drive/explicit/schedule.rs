@@ -16,6 +16,7 @@
 //! rise and fall of ε̄ smaller than the interval's movement (a wave) is not
 //! counted. docs/model.md gives the measured effect of both.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::laws::contact::ContactField;
@@ -89,12 +90,15 @@ impl DamageSchedule {
             return true;
         }
         let limit = self.threshold;
+        let size = crate::parallel::share(dn0.len(), 1024);
         field
             .dn
-            .iter()
-            .zip(&field.dt)
-            .zip(dn0.iter().zip(dt0))
-            .any(|((n, t), (n0, t0))| kn * (n - n0).abs() + kt * (t - t0).abs() > limit)
+            .par_chunks(size)
+            .zip(field.dt.par_chunks(size))
+            .zip(dn0.par_chunks(size).zip(dt0.par_chunks(size)))
+            .any(|((n, t), (n0, t0))| {
+                (0..n.len()).any(|c| kn * (n[c] - n0[c]).abs() + kt * (t[c] - t0[c]).abs() > limit)
+            })
     }
 
     /// The damage was evaluated on `field`.
