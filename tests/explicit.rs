@@ -291,6 +291,37 @@ impl demfat::drive::stepper::CycleEvents for RuleTimes {
     fn progress(&mut self, _: f64) {}
 }
 
+/// The first cycle of `case` explicitly, from the undamaged state that
+/// `prepare` may change (given the model and the reference peak), with the
+/// crack rules recorded: the stepper, the state and the rules' times.
+fn first_explicit_cycle(
+    case: &Case,
+    prepare: impl FnOnce(&Model, &demfat::model::Peak, &mut demfat::model::state::DamageState),
+) -> (
+    demfat::drive::explicit::ExplicitStepper,
+    demfat::model::state::DamageState,
+    RuleTimes,
+) {
+    use demfat::drive::stepper::{StepRequest, Stepper};
+    let model = Model::from_case(case).unwrap();
+    let mut stepper = demfat::runner::explicit_stepper(case, &model).unwrap();
+    let mut state = demfat::model::state::DamageState::undamaged(model.lattice.contacts.len());
+    let mut peak = stepper.start(&model, &mut state).unwrap();
+    prepare(&model, &peak, &mut state);
+    let mut rules = RuleTimes::default();
+    let interrupt = std::sync::atomic::AtomicBool::new(false);
+    let mut request = StepRequest {
+        cycle: 0,
+        remaining: 1,
+        interrupt: &interrupt,
+        events: &mut rules,
+    };
+    stepper
+        .advance(&model, &mut state, &mut peak, &mut request)
+        .unwrap();
+    (stepper, state, rules)
+}
+
 #[test]
 fn explicit_rules_run_where_a_contact_reaches_failure_inside_the_cycle() {
     // One contact of the small plate starts a hair below its Y at failure:
@@ -298,7 +329,6 @@ fn explicit_rules_run_where_a_contact_reaches_failure_inside_the_cycle() {
     // cycle they are asked for at that time of the cycle (0 < at < 1, and
     // again at each evaluation while it stays at D = 1, as nothing resolves
     // it here); held, the stepper leaves them to the peak.
-    use demfat::drive::stepper::{StepRequest, Stepper};
     let mut times = Vec::new();
     for within in [
         demfat::case::WithinCycle::Held,
@@ -306,26 +336,14 @@ fn explicit_rules_run_where_a_contact_reaches_failure_inside_the_cycle() {
     ] {
         let mut case = bundled("explicit_small_plate.toml");
         case.solver.substeps.mode = within;
-        let model = Model::from_case(&case).unwrap();
-        let mut stepper = demfat::runner::explicit_stepper(&case, &model).unwrap();
-        let mut state = demfat::model::state::DamageState::undamaged(model.lattice.contacts.len());
-        let mut peak = stepper.start(&model, &mut state).unwrap();
-        let c = (0..peak.strains.plus.len())
-            .max_by(|&a, &b| peak.strains.plus[a].total_cmp(&peak.strains.plus[b]))
-            .unwrap();
-        let law = model.l2r_of(c);
-        state.set_y(law, c, law.y_at_failure() * (1.0 - 1e-9));
-        let mut rules = RuleTimes::default();
-        let interrupt = std::sync::atomic::AtomicBool::new(false);
-        let mut request = StepRequest {
-            cycle: 0,
-            remaining: 1,
-            interrupt: &interrupt,
-            events: &mut rules,
-        };
-        stepper
-            .advance(&model, &mut state, &mut peak, &mut request)
-            .unwrap();
+        let mut c = 0;
+        let (_, state, rules) = first_explicit_cycle(&case, |model, peak, state| {
+            c = (0..peak.strains.plus.len())
+                .max_by(|&a, &b| peak.strains.plus[a].total_cmp(&peak.strains.plus[b]))
+                .unwrap();
+            let law = model.l2r_of(c);
+            state.set_y(law, c, law.y_at_failure() * (1.0 - 1e-9));
+        });
         assert!(state.damage[c] >= 1.0);
         times.push(rules.0);
     }
@@ -355,25 +373,7 @@ fn the_damage_schedule_follows_the_damage_of_every_step() {
     }
     assert_eq!(b.history.len(), 4);
     // The schedule evaluates a fraction of the steps.
-    let model = Model::from_case(&scheduled).unwrap();
-    let mut stepper = demfat::runner::explicit_stepper(&scheduled, &model).unwrap();
-    let mut state = demfat::model::state::DamageState::undamaged(model.lattice.contacts.len());
-    let mut peak = {
-        use demfat::drive::stepper::Stepper;
-        stepper.start(&model, &mut state).unwrap()
-    };
-    let mut rules = RuleTimes::default();
-    let interrupt = std::sync::atomic::AtomicBool::new(false);
-    let mut request = demfat::drive::stepper::StepRequest {
-        cycle: 0,
-        remaining: 1,
-        interrupt: &interrupt,
-        events: &mut rules,
-    };
-    use demfat::drive::stepper::Stepper;
-    stepper
-        .advance(&model, &mut state, &mut peak, &mut request)
-        .unwrap();
+    let (stepper, _, _) = first_explicit_cycle(&scheduled, |_, _, _| {});
     let (evaluations, steps) = stepper.damage_evaluations().unwrap();
     assert!(
         evaluations > 100 && evaluations * 10 < steps,
