@@ -372,21 +372,22 @@ impl QuasiStaticStepper {
             self.substeps.tolerance * ACTIVE,
         );
         if factors == last.factors {
-            let mut peak = model.peak(state, last.u.clone(), last.field.clone(), last.response);
-            if self.load.is_some() {
-                peak.rates = model.rates(state, &peak.strains, self.load);
-            }
-            return Ok(peak);
+            let peak = model.peak(state, last.u.clone(), last.field.clone(), last.response);
+            return Ok(self.at_block_load(model, state, peak));
         }
         let peak = self.evaluate_with(model, state, &factors)?;
         self.substep_solves += 1;
-        *last = LastSolve {
-            factors,
-            u: peak.u.clone(),
-            field: peak.field.clone(),
-            response: peak.response,
-        };
+        *last = LastSolve::of(&factors, &peak);
         Ok(peak)
+    }
+
+    /// `peak`'s rates at the block load when a load history runs (the
+    /// solves give them at the reference load).
+    fn at_block_load(&self, model: &Model, state: &DamageState, mut peak: Peak) -> Peak {
+        if self.load.is_some() {
+            peak.rates = model.rates(state, &peak.strains, self.load);
+        }
+        peak
     }
 
     /// [`solve_peak`]; when damage has left a mechanism (the matrix is
@@ -403,7 +404,7 @@ impl QuasiStaticStepper {
         state: &DamageState,
         factors: &[f64],
     ) -> Result<Peak, SolveError> {
-        let mut peak = match solve_peak_with(model, &mut self.solver, state, factors) {
+        let peak = match solve_peak_with(model, &mut self.solver, state, factors) {
             Err(SolveError::Singular { .. }) if self.solver.ground_stiffness() == 0.0 => {
                 self.solver
                     .ground_springs(GROUND_SPRING * model.law.springs.kn);
@@ -411,10 +412,7 @@ impl QuasiStaticStepper {
             }
             peak => peak,
         }?;
-        if self.load.is_some() {
-            peak.rates = model.rates(state, &peak.strains, self.load);
-        }
-        Ok(peak)
+        Ok(self.at_block_load(model, state, peak))
     }
 
     /// One jump of `choice.cycles` (or fewer) cycles with the variable-step
@@ -513,11 +511,7 @@ impl Stepper for QuasiStaticStepper {
         self.previous = saved.previous;
         self.anchored = saved.anchored;
         self.load = saved.load;
-        let mut peak = peak;
-        if self.load.is_some() {
-            peak.rates = model.rates(state, &peak.strains, self.load);
-        }
-        Ok(peak)
+        Ok(self.at_block_load(model, state, peak))
     }
 
     fn advance(

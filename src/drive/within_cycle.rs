@@ -144,10 +144,10 @@ pub struct LastSolve {
 }
 
 impl LastSolve {
-    /// The cycle's start, solved at `peak` with the factors `start`.
-    pub fn of(start: &[f64], peak: &Peak) -> Self {
+    /// `peak`, solved with the stiffness factors `factors`.
+    pub fn of(factors: &[f64], peak: &Peak) -> Self {
         Self {
-            factors: start.to_vec(),
+            factors: factors.to_vec(),
             u: peak.u.clone(),
             field: peak.field.clone(),
             response: peak.response,

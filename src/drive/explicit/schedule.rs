@@ -45,6 +45,13 @@ impl Turns {
     }
 }
 
+/// The measure of a contact's deformation `(δn, δt)` the schedule uses:
+/// its undamaged spring force `kn |δn| + kt |δt|`, N.
+#[inline]
+fn spring_force(model: &Model, dn: f64, dt: f64) -> f64 {
+    model.law.springs.kn * dn.abs() + model.law.springs.kt * dt.abs()
+}
+
 /// See the module documentation.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct DamageSchedule {
@@ -66,12 +73,11 @@ impl DamageSchedule {
     /// `kn |δn| + kt |δt|` of `reference` (the undamaged lattice's peak
     /// field at the reference load).
     pub fn new(model: &Model, reference: &ContactField, tolerance: f64) -> Self {
-        let (kn, kt) = (model.law.springs.kn, model.law.springs.kt);
         let largest = reference
             .dn
             .iter()
             .zip(&reference.dt)
-            .map(|(n, t)| kn * n.abs() + kt * t.abs())
+            .map(|(&n, &t)| spring_force(model, n, t))
             .fold(0.0, f64::max);
         Self {
             threshold: tolerance * largest,
@@ -84,7 +90,6 @@ impl DamageSchedule {
     /// Whether a contact's spring force in `field` moved by more than the
     /// threshold since the last evaluation (always before the first).
     pub fn is_due(&self, model: &Model, field: &ContactField) -> bool {
-        let (kn, kt) = (model.law.springs.kn, model.law.springs.kt);
         let (dn0, dt0) = &self.evaluated_at;
         if dn0.len() != field.dn.len() {
             return true;
@@ -97,7 +102,7 @@ impl DamageSchedule {
             .zip(field.dt.par_chunks(size))
             .zip(dn0.par_chunks(size).zip(dt0.par_chunks(size)))
             .any(|((n, t), (n0, t0))| {
-                (0..n.len()).any(|c| kn * (n[c] - n0[c]).abs() + kt * (t[c] - t0[c]).abs() > limit)
+                (0..n.len()).any(|c| spring_force(model, n[c] - n0[c], t[c] - t0[c]) > limit)
             })
     }
 
