@@ -90,8 +90,10 @@ fn steps(c: &mut Criterion) {
                     pool.install(|| {
                         let mut due = 0;
                         for _ in 0..100 {
-                            d.step(&model.lattice, &model.law, tracker.factors());
-                            due += usize::from(schedule.is_due(&model, &d.field));
+                            let moved = schedule.watch(&model).expect("evaluated once");
+                            let f = tracker.factors();
+                            due +=
+                                usize::from(d.step_watching(&model.lattice, &model.law, f, moved));
                         }
                         due
                     })

@@ -958,3 +958,55 @@ fn explicit_crack_growth_in_one_constant_block_is_the_constant_amplitude_run() {
         assert_eq!(*x, y);
     }
 }
+
+#[test]
+fn the_schedule_watches_the_contacts_in_the_steps_own_pass() {
+    // `step_watching` with the schedule's test answers what `is_due` says
+    // of the field the step computed, at every step; over 400 steps of the
+    // cracked plate's first rise both answers occur.
+    use demfat::drive::explicit::schedule::DamageSchedule;
+    let case = bundled("explicit_cracked_plate.toml");
+    let model = Model::from_case(&case).unwrap();
+    let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
+    let state = model.initial_state();
+    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega: std::f64::consts::TAU * 500.0,
+        turning: None,
+    };
+    let damping = Damping {
+        normal: 0.01,
+        tangential: 0.01,
+    };
+    let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
+    let mut d = Dynamics::new(
+        &model.lattice,
+        qs.dofs(),
+        &peak.u,
+        2400.0,
+        model.thickness,
+        load,
+        damping,
+        dt,
+    );
+    let factors = model.stiffness_factors(&state);
+    let mut schedule = DamageSchedule::new(&model, &peak.field, 0.003);
+    assert!(schedule.watch(&model).is_none(), "due before the first");
+    d.step(&model.lattice, &model.law, &factors);
+    schedule.evaluated(&d.field);
+    let (mut due, mut quiet) = (0, 0);
+    for _ in 0..400 {
+        let moved = schedule.watch(&model).unwrap();
+        let watched = d.step_watching(&model.lattice, &model.law, &factors, moved);
+        assert_eq!(watched, schedule.is_due(&model, &d.field));
+        if watched {
+            schedule.evaluated(&d.field);
+            due += 1;
+        } else {
+            quiet += 1;
+        }
+    }
+    assert!(due > 0 && quiet > 0, "{due} due, {quiet} not");
+}

@@ -235,6 +235,24 @@ impl ContactField {
         u: &[f64],
         dashpots: Option<Dashpots>,
     ) {
+        self.evaluate_watching(lattice, law, stiffness_factor, u, dashpots, |_, _, _| false);
+    }
+
+    /// [`Self::evaluate_into`], and whether `watch(c, δn, δt)` holds for
+    /// some contact `c` of the new field (every contact is evaluated and
+    /// watched whatever the answer, so it does not depend on the split).
+    pub fn evaluate_watching<W>(
+        &mut self,
+        lattice: &crate::lattice::Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        u: &[f64],
+        dashpots: Option<Dashpots>,
+        watch: W,
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
         use rayon::prelude::*;
         let nc = lattice.contacts.len();
         for a in [
@@ -254,7 +272,8 @@ impl ContactField {
             .zip(self.normal.par_chunks_mut(chunk))
             .zip(self.shear.par_chunks_mut(chunk))
             .enumerate()
-            .for_each(|(k, (((dn, dt), normal), shear))| {
+            .map(|(k, (((dn, dt), normal), shear))| {
+                let mut seen = false;
                 for l in 0..dn.len() {
                     let c = k * chunk + l;
                     let frame = ContactFrame {
@@ -275,8 +294,11 @@ impl ContactField {
                     dt[l] = t;
                     normal[l] = fn_;
                     shear[l] = ft;
+                    seen |= watch(c, n, t);
                 }
-            });
+                seen
+            })
+            .reduce(|| false, |a, b| a || b)
     }
 }
 

@@ -268,7 +268,22 @@ impl Dynamics {
     /// `v += dt f/m`, `u += dt v`; prescribed DOF follow `λ(t)`, the platen
     /// its own equation of motion.
     pub fn step(&mut self, lattice: &Lattice, law: &ContactLaw, stiffness_factor: &[f64]) {
-        self.field.evaluate_into(
+        self.step_watching(lattice, law, stiffness_factor, |_, _, _| false);
+    }
+
+    /// [`Self::step`], and whether `watch(c, δn, δt)` holds for some
+    /// contact of the step's field (in the same pass over the contacts).
+    pub fn step_watching<W>(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        watch: W,
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
+        let seen = self.field.evaluate_watching(
             lattice,
             law,
             stiffness_factor,
@@ -278,6 +293,7 @@ impl Dynamics {
                 normal: self.damping.normal,
                 tangential: self.damping.tangential,
             }),
+            watch,
         );
         let dt = self.dt;
         let (t0, t1) = (self.time, self.time + dt);
@@ -326,6 +342,7 @@ impl Dynamics {
         }
         self.time = t1;
         self.steps += 1;
+        seen
     }
 
     /// Mass of each DOF (kg; kg·m² for the rotations).

@@ -443,12 +443,24 @@ impl Stepper for ExplicitStepper {
                 .schedule
                 .as_mut()
                 .is_some_and(|s| s.turns.tick(dynamics.load_factor()));
-            dynamics.step(&model.lattice, &model.law, &tracker.factors);
-            let at_peak = dynamics.steps == peak_step;
-            let due = match &tracker.schedule {
-                None => dynamics.steps.is_multiple_of(settings.damage_interval),
-                Some(s) => turned || s.is_due(model, &dynamics.field),
+            // The schedule watches the contacts in the step's own pass.
+            let due = {
+                let (lattice, law, factors) = (&model.lattice, &model.law, &tracker.factors);
+                match tracker.schedule.as_ref().map(|s| s.watch(model)) {
+                    None => {
+                        dynamics.step(lattice, law, factors);
+                        dynamics.steps.is_multiple_of(settings.damage_interval)
+                    }
+                    Some(None) => {
+                        dynamics.step(lattice, law, factors);
+                        true
+                    }
+                    Some(Some(moved)) => {
+                        dynamics.step_watching(lattice, law, factors, moved) || turned
+                    }
+                }
             };
+            let at_peak = dynamics.steps == peak_step;
             if at_peak || due {
                 tracker.update(model, state, dynamics, true, at_peak);
                 if settings.rules_within && !at_peak && state.has_failed_intact() {

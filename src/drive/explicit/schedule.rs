@@ -90,20 +90,32 @@ impl DamageSchedule {
     /// Whether a contact's spring force in `field` moved by more than the
     /// threshold since the last evaluation (always before the first).
     pub fn is_due(&self, model: &Model, field: &ContactField) -> bool {
-        let (dn0, dt0) = &self.evaluated_at;
-        if dn0.len() != field.dn.len() {
+        let Some(moved) = self.watch(model) else {
             return true;
-        }
-        let limit = self.threshold;
-        let size = crate::parallel::share(dn0.len(), 1024);
+        };
+        let size = crate::parallel::share(field.dn.len(), 1024);
         field
             .dn
             .par_chunks(size)
             .zip(field.dt.par_chunks(size))
-            .zip(dn0.par_chunks(size).zip(dt0.par_chunks(size)))
-            .any(|((n, t), (n0, t0))| {
-                (0..n.len()).any(|c| spring_force(model, n[c] - n0[c], t[c] - t0[c]) > limit)
-            })
+            .enumerate()
+            .any(|(k, (n, t))| (0..n.len()).any(|l| moved(k * size + l, n[l], t[l])))
+    }
+
+    /// The test of [`Self::is_due`] for one contact, `moved(c, δn, δt)`,
+    /// for the pass that computes the field
+    /// ([`crate::drive::explicit::integrator::Dynamics::step_watching`]);
+    /// None before the first evaluation (due whatever the field).
+    pub fn watch<'a>(
+        &'a self,
+        model: &'a Model,
+    ) -> Option<impl Fn(usize, f64, f64) -> bool + Sync + 'a> {
+        let (dn0, dt0) = &self.evaluated_at;
+        if dn0.is_empty() {
+            return None;
+        }
+        let limit = self.threshold;
+        Some(move |c: usize, n: f64, t: f64| spring_force(model, n - dn0[c], t - dt0[c]) > limit)
     }
 
     /// The damage was evaluated on `field`.
