@@ -266,9 +266,8 @@ impl QuasiStaticStepper {
                 h = self.substeps.next_step(h, largest).max(shortest);
             }
             if any_failed {
-                if model.paris.is_some() && request.events.tip_failed(&next, &climbed) {
-                    // A tip's energy path closes on the state at failure;
-                    // contacts that are no tip are reset without it.
+                if model.paris.is_some() {
+                    // The energy paths close on the state at failure.
                     let at_failure = self.evaluate_within(model, &next, &start, &mut last)?;
                     request.events.solved(&next, &at_failure);
                 }

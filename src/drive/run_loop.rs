@@ -18,7 +18,7 @@ use crate::drive::observer::{save_all, Observer, ObserverState};
 use crate::drive::stepper::{Advance, CycleEvents, Events, Resolved, StepRequest, Stepper};
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
-use crate::lattice::ids::{ContactId, ParticleId};
+use crate::lattice::ids::ParticleId;
 use crate::model::schedule::Schedule;
 use crate::model::state::DamageState;
 use crate::model::Model;
@@ -364,16 +364,6 @@ impl CycleEvents for Within<'_, '_> {
         if let Some(g) = self.growth.as_mut() {
             g.accumulate(state, &peak.field, &peak.pairs);
         }
-    }
-
-    fn tip_failed(&self, state: &DamageState, climbed: &[f64]) -> bool {
-        if self.growth.is_none() {
-            return false;
-        }
-        let rate_d = Growth::damage_rates(|c| self.model.l2r_of(c), self.before, climbed, 1);
-        (0..state.y.len())
-            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
-            .any(|c| Growth::is_tip(self.model, state, &rate_d, ContactId::from_usize(c)))
     }
 
     fn resolve(

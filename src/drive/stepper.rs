@@ -41,16 +41,6 @@ pub trait CycleEvents {
     /// added to the energy paths.
     fn solved(&mut self, state: &DamageState, peak: &Peak);
 
-    /// Whether a contact of `state` at D = 1 is a crack tip (`climbed` as
-    /// in [`Self::resolve`]): its Paris check needs the state solved with
-    /// it at zero stiffness (the closing term of its energy path). When
-    /// none is, the rules reset them all without that solve (SPEC §4a
-    /// allows state-driven resets before the solve that feeds the paths).
-    /// True unless an implementation can tell.
-    fn tip_failed(&self, _state: &DamageState, _climbed: &[f64]) -> bool {
-        true
-    }
-
     /// Resolves the contacts of `state` at D = 1 at time `at` (fractional
     /// cycles); None when there is none or no crack law. The tips' dD/dN
     /// come from `climbed`: each contact's Y at the step's start plus all
