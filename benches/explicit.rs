@@ -82,6 +82,8 @@ fn steps(c: &mut Criterion) {
         );
         let mut schedule =
             demfat::drive::explicit::schedule::DamageSchedule::new(&model, &peak.field, 0.003);
+        // A field to watch from (the benches before may have been skipped).
+        d.step(&model.lattice, &model.law, tracker.factors());
         schedule.evaluated(&d.field);
         g.bench_function(
             format!("{threads} thread(s), motion and the schedule's look"),
