@@ -76,6 +76,15 @@ fn paris_theory_reproduces_the_spec_numbers() {
 }
 
 #[test]
+fn with_events_the_crack_follows_paris_on_its_row() {
+    // SPEC §4a: a0 = 10 mm to 20 mm at d = 2 mm within 10 % of Paris with
+    // Tada's K, every rupture within a row spacing of the crack's gap (one
+    // sample; `demfat validate --full` averages several at d = 2, 1 and
+    // 0.5 mm).
+    assert_gates_pass(&validate::events_convergence(&[(0.002, 1)]));
+}
+
+#[test]
 fn crack_grows_on_its_line_with_both_tips_in_step() {
     assert_gates_pass(&validate::crack_growth(0.010, 0.002, 0.0205));
 }

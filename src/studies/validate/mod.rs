@@ -16,9 +16,11 @@ pub mod histories;
 pub mod mesostructure;
 pub mod report;
 pub mod specimens;
+mod sub_cycle;
 mod uncracked;
 
 pub use crack::{crack_growth, fig18_stiffness, kcal, load_spread};
+pub use sub_cycle::events_convergence;
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
@@ -295,6 +297,13 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         Box::new(|| jump_against_cycles(0.004, 1.5e6)),
         Box::new(move || kcal(if full { &[0.002, 0.001] } else { &[0.002] })),
         Box::new(|| crack_growth(0.010, 0.002, 0.0205)),
+        Box::new(move || {
+            events_convergence(if full {
+                &[(0.002, 7), (0.001, 4), (0.0005, 1)]
+            } else {
+                &[(0.002, 3)]
+            })
+        }),
         Box::new(|| fig18_stiffness(&[0.0, 0.002])),
         Box::new(move || {
             specimens::four_point_elastic(if full { &[29, 58, 116] } else { &[29, 58] })

@@ -1,0 +1,103 @@
+//! Crack growth with the crack rules at the failure points inside a cycle
+//! (`solver.within_cycle = "events"`, SPEC §4a): the cycles to a given
+//! crack length converge as d shrinks, to the Paris-integrated value within
+//! 10 %, and the crack stays on its row.
+//!
+//! One run is one sample: where several tips are near D = 1 together, a
+//! change at the solver's rounding decides which breaks first, and the
+//! cycle at which the crack passes 20 mm moves by a few. Each d is
+//! therefore run at the amplitude times `1 + k · 1e-12`, k = 0 … runs - 1,
+//! and the mean is compared.
+
+use super::{mm, references, simulate, Check};
+use crate::drive::within_cycle::WithinCycle;
+use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
+use crate::theory;
+
+/// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
+/// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
+/// within one row spacing of the crack's gap (gated); and the means'
+/// successive differences from Paris (reported).
+pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
+    let (a0, target) = (0.010, 0.020);
+    let r = references().crack_growth;
+    let mut checks = Vec::new();
+    let mut excess = Vec::new();
+    for &(d, n) in runs {
+        let mut cycles = Vec::new();
+        let mut worst_row = 0.0f64;
+        let mut off_gap = 0;
+        let mut paris = f64::NAN;
+        for k in 0..n {
+            let mut case = centre_cracked_plate(a0, d);
+            case.paris = Some(ARTICLE_PARIS);
+            case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
+            case.solver.substeps.mode = WithinCycle::Events;
+            case.stop.crack_length = Some(target);
+            case.stop.stiffness_ratio = None;
+            case.stop.max_cycles = 2000;
+            paris = theory::paris_cycles(
+                ARTICLE_PARIS.c,
+                ARTICLE_PARIS.m,
+                case.loading.amplitude,
+                case.geometry.width,
+                a0,
+                target,
+            );
+            let result = simulate(&case);
+            let model = crate::model::Model::from_case(&case).expect("model");
+            let gap_y = model.crack.y(&model.lattice);
+            let dy = crate::lattice::row_spacing(d);
+            for e in &result.ruptures {
+                let rows = ((e.y - gap_y).abs() / dy * 1e6).round() / 1e6;
+                worst_row = worst_row.max(rows);
+                off_gap += usize::from(rows > 0.0);
+            }
+            let hit = result
+                .history
+                .iter()
+                .find(|row| row.crack_length >= target - 1e-9)
+                .map_or(f64::NAN, |row| row.cycle as f64);
+            cycles.push(hit);
+        }
+        let mean = cycles.iter().sum::<f64>() / cycles.len() as f64;
+        let listed = cycles
+            .iter()
+            .map(|c| format!("{c}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let label = format!("crack growth with events, a0 = 10 mm, d = {}", mm(d));
+        checks.push(Check::relative(
+            format!("{label}: mean cycles to a = 20 mm over {n} runs (Paris with Tada's K)"),
+            mean,
+            paris,
+            0.10,
+            format!("{:.3} x Paris; runs: {listed}", mean / paris),
+        ));
+        checks.push(Check::at_most(
+            format!("{label}: largest rupture offset from the crack's row gap (row spacings)"),
+            worst_row,
+            r.max_row_offset,
+            format!("≤ {}", r.max_row_offset),
+            &format!("{off_gap} ruptures off the gap in {n} runs"),
+        ));
+        excess.push((d, mean / paris - 1.0));
+    }
+    if excess.len() > 1 {
+        let listed = excess
+            .iter()
+            .map(|(d, e)| format!("{}: {:+.1} %", mm(*d), 100.0 * e))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let last = excess[excess.len() - 1].1.abs();
+        let before = excess[excess.len() - 2].1.abs();
+        checks.push(Check::info(
+            "crack growth with events: |excess over Paris| at the finest d over the one before"
+                .to_string(),
+            last / before,
+            f64::NAN,
+            format!("by d: {listed}"),
+        ));
+    }
+    checks
+}
