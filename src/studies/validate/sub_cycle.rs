@@ -79,7 +79,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             worst_row,
             r.max_row_offset,
             format!("≤ {}", r.max_row_offset),
-            &format!("{off_gap} ruptures off the gap in {n} runs"),
+            format!("{off_gap} ruptures off the gap in {n} runs"),
         ));
         excess.push((d, mean / paris - 1.0));
     }
