@@ -463,28 +463,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
     for c in 0..state.y.len() {
         state.set_y(&model.l2r, c, 1e-3 * ((c * 29 % 97) as f64 / 97.0));
     }
-    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
-    let load = LoadHistory {
-        mean: 0.0,
-        amplitude: 1.0,
-        omega: std::f64::consts::TAU * 500.0,
-        turning: None,
-    };
-    let damping = Damping {
-        normal: 0.01,
-        tangential: 0.01,
-    };
-    let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
-    let mut d = Dynamics::new(
-        &model.lattice,
-        qs.dofs(),
-        &peak.u,
-        2400.0,
-        model.thickness,
-        load,
-        damping,
-        dt,
-    );
+    let (_, mut d) = lightly_damped_motion(&model, &mut qs, &state);
     let (mut full_state, mut lean_state) = (state.clone(), state.clone());
     let mut full = demfat::drive::explicit::DamageTracker::new(&model, &state);
     let mut lean = full.clone();
@@ -969,28 +948,7 @@ fn the_schedule_watches_the_contacts_in_the_steps_own_pass() {
     let model = Model::from_case(&case).unwrap();
     let mut qs = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
     let state = model.initial_state();
-    let peak = demfat::drive::quasi_static::solve_peak(&model, &mut qs, &state).unwrap();
-    let load = LoadHistory {
-        mean: 0.0,
-        amplitude: 1.0,
-        omega: std::f64::consts::TAU * 500.0,
-        turning: None,
-    };
-    let damping = Damping {
-        normal: 0.01,
-        tangential: 0.01,
-    };
-    let dt = 0.8 * demfat::drive::explicit::critical_step(&model, 2400.0);
-    let mut d = Dynamics::new(
-        &model.lattice,
-        qs.dofs(),
-        &peak.u,
-        2400.0,
-        model.thickness,
-        load,
-        damping,
-        dt,
-    );
+    let (peak, mut d) = lightly_damped_motion(&model, &mut qs, &state);
     let factors = model.stiffness_factors(&state);
     let mut schedule = DamageSchedule::new(&model, &peak.field, 0.003);
     assert!(schedule.watch(&model).is_none(), "due before the first");
@@ -1009,4 +967,36 @@ fn the_schedule_watches_the_contacts_in_the_steps_own_pass() {
         }
     }
     assert!(due > 0 && quiet > 0, "{due} due, {quiet} not");
+}
+
+/// The peak of `state` solved by `qs` and the motion started from it at
+/// 500 Hz with dashpots of 0.01 N·s/m, at 0.8 of the critical step.
+fn lightly_damped_motion(
+    model: &Model,
+    qs: &mut QuasiStatic,
+    state: &demfat::model::state::DamageState,
+) -> (demfat::model::Peak, Dynamics) {
+    let peak = demfat::drive::quasi_static::solve_peak(model, qs, state).unwrap();
+    let load = LoadHistory {
+        mean: 0.0,
+        amplitude: 1.0,
+        omega: std::f64::consts::TAU * 500.0,
+        turning: None,
+    };
+    let damping = Damping {
+        normal: 0.01,
+        tangential: 0.01,
+    };
+    let dt = 0.8 * demfat::drive::explicit::critical_step(model, 2400.0);
+    let d = Dynamics::new(
+        &model.lattice,
+        qs.dofs(),
+        &peak.u,
+        2400.0,
+        model.thickness,
+        load,
+        damping,
+        dt,
+    );
+    (peak, d)
 }

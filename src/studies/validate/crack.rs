@@ -1,7 +1,7 @@
 //! Validation of the centre-cracked plate (SPEC §5): K-calibration against
 //! Tada and fatigue crack growth next to the independent figures.
 
-use super::{mm, references, simulate, Check, Gate};
+use super::{mm, paris_of, references, simulate, Check, Gate};
 use crate::drive::history::HistoryRow;
 use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
 use crate::theory;
@@ -204,14 +204,7 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
         if target > until + 1e-12 {
             continue;
         }
-        let paris = theory::paris_cycles(
-            ARTICLE_PARIS.c,
-            ARTICLE_PARIS.m,
-            case.loading.amplitude,
-            case.geometry.width,
-            a0,
-            target,
-        );
+        let paris = paris_of(&case, a0, target);
         let got = cycles_to_crack(&result.history, target).map_or(f64::NAN, |n| n as f64);
         let independent = match (
             (a0 * 1e3).round() as i64,

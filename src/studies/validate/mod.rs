@@ -265,6 +265,19 @@ fn life(result: &RunResult) -> f64 {
     result.cycles_to_stiffness(0.5, 0).unwrap_or(f64::NAN)
 }
 
+/// Paris-integrated cycles (article constants, Tada's K) from `a0` to `a1`
+/// at `case`'s amplitude and width.
+fn paris_of(case: &Case, a0: f64, a1: f64) -> f64 {
+    crate::theory::paris_cycles(
+        crate::studies::fixtures::ARTICLE_PARIS.c,
+        crate::studies::fixtures::ARTICLE_PARIS.m,
+        case.loading.amplitude,
+        case.geometry.width,
+        a0,
+        a1,
+    )
+}
+
 fn mm(d: f64) -> String {
     format!("{} mm", d * 1e3)
 }

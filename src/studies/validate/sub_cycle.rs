@@ -9,10 +9,9 @@
 //! therefore run at the amplitude times `1 + k · 1e-12`, k = 0 … runs - 1,
 //! and the mean is compared.
 
-use super::{mm, references, simulate, Check};
+use super::{mm, paris_of, references, simulate, Check};
 use crate::drive::within_cycle::WithinCycle;
 use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
-use crate::theory;
 
 /// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
 /// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
@@ -36,14 +35,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             case.stop.crack_length = Some(target);
             case.stop.stiffness_ratio = None;
             case.stop.max_cycles = 2000;
-            paris = theory::paris_cycles(
-                ARTICLE_PARIS.c,
-                ARTICLE_PARIS.m,
-                case.loading.amplitude,
-                case.geometry.width,
-                a0,
-                target,
-            );
+            paris = paris_of(&case, a0, target);
             let result = simulate(&case);
             let model = crate::model::Model::from_case(&case).expect("model");
             let gap_y = model.crack.y(&model.lattice);
