@@ -1000,3 +1000,37 @@ fn lightly_damped_motion(
     );
     (peak, d)
 }
+
+#[test]
+fn resolved_at_a_fine_tolerance_follows_the_explicit_damage_to_failure() {
+    // SPEC §4a, the small plate over 7 cycles. Resolved at a sub-step
+    // tolerance of 0.00125, the largest D is within 2 % of the explicit
+    // one in cycles 1-6 (measured -0.01 % to -1.4 %, the last cycle before
+    // failure the farthest), the stiffness within 0.5 % there, and both
+    // modes see their first failed contacts in cycle 7.
+    let mut explicit = bundled("explicit_small_plate.toml");
+    explicit.stop.max_cycles = 7;
+    let mut resolved = explicit.clone();
+    resolved.solver.kind = demfat::case::SolverKind::Quasistatic;
+    resolved.solver.damping = None;
+    resolved.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
+    resolved.solver.substeps.tolerance = 0.00125;
+    let [ex, re] = [&explicit, &resolved].map(demfat::studies::validate::simulate);
+    for n in 1..=6 {
+        let (e, r) = (&ex.history[n], &re.history[n]);
+        let gap = r.damage_max / e.damage_max - 1.0;
+        assert!(
+            gap.abs() < 0.02,
+            "cycle {n}: {} against {}",
+            r.damage_max,
+            e.damage_max
+        );
+        let stiffness = r.stiffness_ratio / e.stiffness_ratio - 1.0;
+        assert!(
+            stiffness.abs() < 0.005,
+            "cycle {n}: stiffness {stiffness:+e}"
+        );
+        assert_eq!((e.failed, r.failed), (0, 0), "cycle {n}: failed early");
+    }
+    assert!(ex.history[7].failed > 0 && re.history[7].failed > 0);
+}
