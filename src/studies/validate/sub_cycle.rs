@@ -15,13 +15,14 @@ use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
 
 /// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
 /// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
-/// within one row spacing of the crack's gap (gated); and the means'
-/// successive differences from Paris (reported).
+/// within one row spacing of the crack's gap (gated); and, with three d or
+/// more, the change of the mean between the two finest smaller than the
+/// change before (gated).
 pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
     let (a0, target) = (0.010, 0.020);
     let r = references().crack_growth;
     let mut checks = Vec::new();
-    let mut excess = Vec::new();
+    let mut means = Vec::new();
     for &(d, n) in runs {
         let mut cycles = Vec::new();
         let mut worst_row = 0.0f64;
@@ -73,21 +74,23 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             format!("≤ {}", r.max_row_offset),
             format!("{off_gap} ruptures off the gap in {n} runs"),
         ));
-        excess.push((d, mean / paris - 1.0));
+        means.push((d, mean, paris));
     }
-    if excess.len() > 1 {
-        let listed = excess
+    if means.len() > 2 {
+        let listed = means
             .iter()
-            .map(|(d, e)| format!("{}: {:+.1} %", mm(*d), 100.0 * e))
+            .map(|(d, m, p)| format!("{}: {m:.2} ({:+.1} %)", mm(*d), 100.0 * (m / p - 1.0)))
             .collect::<Vec<_>>()
             .join(", ");
-        let last = excess[excess.len() - 1].1.abs();
-        let before = excess[excess.len() - 2].1.abs();
-        checks.push(Check::info(
-            "crack growth with events: |excess over Paris| at the finest d over the one before"
+        let k = means.len();
+        let last = (means[k - 1].1 - means[k - 2].1).abs();
+        let before = (means[k - 2].1 - means[k - 3].1).abs();
+        checks.push(Check::at_most(
+            "crack growth with events: change of the mean between the two finest d over the change before"
                 .to_string(),
             last / before,
-            f64::NAN,
+            1.0,
+            "≤ 1".to_string(),
             format!("by d: {listed}"),
         ));
     }
