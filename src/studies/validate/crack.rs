@@ -2,7 +2,9 @@
 //! Tada and fatigue crack growth next to the independent figures.
 
 use super::{mm, paris_of, references, simulate, Check, Gate};
+use crate::case::Case;
 use crate::drive::history::HistoryRow;
+use crate::fracture::growth::Rupture;
 use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
 use crate::theory;
 
@@ -73,11 +75,34 @@ pub fn kcal(diameters: &[f64]) -> Vec<Check> {
 }
 
 /// The first cycle at which the crack length of `history` reaches `a`.
-fn cycles_to_crack(history: &[HistoryRow], a: f64) -> Option<u64> {
+pub(super) fn cycles_to_crack(history: &[HistoryRow], a: f64) -> Option<u64> {
     history
         .iter()
         .find(|r| r.crack_length >= a - 1e-9)
         .map(|r| r.cycle)
+}
+
+/// The centre-cracked plate (a0, d) with the article's Paris law, run
+/// until the crack reaches `until` (at most 2000 cycles).
+pub(super) fn growth_plate(a0: f64, d: f64, until: f64) -> Case {
+    let mut case = centre_cracked_plate(a0, d);
+    case.paris = Some(ARTICLE_PARIS);
+    case.stop.crack_length = Some(until);
+    case.stop.stiffness_ratio = None;
+    case.stop.max_cycles = 2000;
+    case
+}
+
+/// Each rupture's distance from the crack's row gap in row spacings (to
+/// 1e-6 of one), for `case`'s lattice.
+pub(super) fn row_offsets(case: &Case, ruptures: &[Rupture]) -> Vec<f64> {
+    let model = crate::model::Model::from_case(case).expect("model");
+    let gap_y = model.crack.y(&model.lattice);
+    let dy = crate::lattice::row_spacing(case.geometry.diameter);
+    ruptures
+        .iter()
+        .map(|e| ((e.y - gap_y).abs() / dy * 1e6).round() / 1e6)
+        .collect()
 }
 
 /// The last row at or before cycle `n`.
@@ -104,23 +129,16 @@ pub fn crack_growth(a0: f64, d: f64, until: f64) -> Vec<Check> {
     let reference = (a0 - 0.010).abs() < 1e-12;
     let gated = reference && until <= 0.0205 + 1e-12;
     let r = references().crack_growth;
-    let mut case = centre_cracked_plate(a0, d);
-    case.paris = Some(ARTICLE_PARIS);
-    case.stop.crack_length = Some(until);
-    case.stop.stiffness_ratio = None;
-    case.stop.max_cycles = 2000;
+    let case = growth_plate(a0, d, until);
     let result = simulate(&case);
     let model = crate::model::Model::from_case(&case).expect("model");
     let line = model.crack;
-    let dy = crate::lattice::row_spacing(d);
     let gap_y = line.y(&model.lattice);
     let label = format!("crack growth a0 = {} mm, d = {}", a0 * 1e3, mm(d));
     let mut checks = Vec::new();
     // Path: every rupture within one row spacing of the crack's gap.
-    let worst_row = result
-        .ruptures
-        .iter()
-        .map(|e| ((e.y - gap_y).abs() / dy * 1e6).round() / 1e6)
+    let worst_row = row_offsets(&case, &result.ruptures)
+        .into_iter()
         .fold(0.0, f64::max);
     let on_gap = result
         .ruptures
@@ -311,12 +329,8 @@ pub fn load_spread(a0: f64, d: f64, factors: &[f64]) -> Vec<Check> {
     let mut cycles: Vec<f64> = factors
         .iter()
         .map(|f| {
-            let mut case = centre_cracked_plate(a0, d);
+            let mut case = growth_plate(a0, d, target);
             case.loading.amplitude *= f;
-            case.paris = Some(ARTICLE_PARIS);
-            case.stop.crack_length = Some(target);
-            case.stop.stiffness_ratio = None;
-            case.stop.max_cycles = 2000;
             let result = simulate(&case);
             cycles_to_crack(&result.history, target).map_or(f64::NAN, |n| n as f64)
         })

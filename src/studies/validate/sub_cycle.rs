@@ -9,9 +9,9 @@
 //! therefore run at the amplitude times `1 + k · 1e-12`, k = 0 … runs - 1,
 //! and the mean is compared.
 
+use super::crack::{cycles_to_crack, growth_plate, row_offsets};
 use super::{mm, paris_of, references, simulate, Check};
 use crate::drive::within_cycle::WithinCycle;
-use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
 
 /// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
 /// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
@@ -29,29 +29,16 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         let mut off_gap = 0;
         let mut paris = f64::NAN;
         for k in 0..n {
-            let mut case = centre_cracked_plate(a0, d);
-            case.paris = Some(ARTICLE_PARIS);
+            let mut case = growth_plate(a0, d, target);
             case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
             case.solver.substeps.mode = WithinCycle::Events;
-            case.stop.crack_length = Some(target);
-            case.stop.stiffness_ratio = None;
-            case.stop.max_cycles = 2000;
             paris = paris_of(&case, a0, target);
             let result = simulate(&case);
-            let model = crate::model::Model::from_case(&case).expect("model");
-            let gap_y = model.crack.y(&model.lattice);
-            let dy = crate::lattice::row_spacing(d);
-            for e in &result.ruptures {
-                let rows = ((e.y - gap_y).abs() / dy * 1e6).round() / 1e6;
+            for rows in row_offsets(&case, &result.ruptures) {
                 worst_row = worst_row.max(rows);
                 off_gap += usize::from(rows > 0.0);
             }
-            let hit = result
-                .history
-                .iter()
-                .find(|row| row.crack_length >= target - 1e-9)
-                .map_or(f64::NAN, |row| row.cycle as f64);
-            cycles.push(hit);
+            cycles.push(cycles_to_crack(&result.history, target).map_or(f64::NAN, |n| n as f64));
         }
         let mean = cycles.iter().sum::<f64>() / cycles.len() as f64;
         let listed = cycles
