@@ -187,17 +187,18 @@ impl PairField {
 }
 
 /// The factors of [`pair_stress`] that are the same for every pair: the
-/// cut's area `d t` (m²) and `E0/(1-ν)` (Pa), computed once per pass.
+/// inverse of the cut's area `d t` (1/m²) and `E0/(1-ν)` (Pa), computed
+/// once per pass.
 #[derive(Copy, Clone, Debug)]
 struct PairConstants {
-    area: f64,
+    inverse_area: f64,
     bulk: f64,
 }
 
 impl PairConstants {
     fn of(inputs: &PairInputs) -> Self {
         Self {
-            area: inputs.lattice.diameter * inputs.thickness,
+            inverse_area: 1.0 / (inputs.lattice.diameter * inputs.thickness),
             bulk: inputs.elastic.young / (1.0 - inputs.elastic.poisson),
         }
     }
@@ -225,9 +226,9 @@ fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2
     ];
     let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
     let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-    let PairConstants { area, bulk } = constants;
-    let s_nn = -form(wn, &forces) / area;
-    let s_nt = -form(wt, &forces) / area;
+    let PairConstants { inverse_area, bulk } = constants;
+    let s_nn = -form(wn, &forces) * inverse_area;
+    let s_nt = -form(wt, &forces) * inverse_area;
     let d_pair = 0.5 * (damage[c1] + damage[c2]);
     let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
     (Sym2::new(s_nn, s_tt, s_nt), d_pair)
@@ -307,26 +308,45 @@ pub fn mean_over_pairs(
 /// stresses): `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
 #[inline]
 pub fn equivalent_strains(stress: &Sym2, d_pair: f64, young: f64) -> [f64; 2] {
-    let (first, second) = stress.principal_values();
+    let (mean, radius2) = mohr(stress);
     let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
     [
-        positive_norm(first, second) / modulus,
-        positive_norm(-second, -first) / modulus,
+        positive_norm(mean, radius2) / modulus,
+        positive_norm(-mean, radius2) / modulus,
     ]
 }
 
 /// `ε̄⁺` alone, the first of [`equivalent_strains`] (the same bits).
 #[inline]
 pub fn equivalent_plus(stress: &Sym2, d_pair: f64, young: f64) -> f64 {
-    let (first, second) = stress.principal_values();
+    let (mean, radius2) = mohr(stress);
     let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
-    positive_norm(first, second) / modulus
+    positive_norm(mean, radius2) / modulus
 }
 
-/// `sqrt(<a>+² + <b>+²)`.
+/// Centre `m` and squared radius `r²` of the stress's Mohr circle: the
+/// principal values are `m ± r`.
 #[inline]
-fn positive_norm(a: f64, b: f64) -> f64 {
-    (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt()
+fn mohr(stress: &Sym2) -> (f64, f64) {
+    let half = 0.5 * (stress.xx - stress.yy);
+    (
+        0.5 * (stress.xx + stress.yy),
+        half * half + stress.xy * stress.xy,
+    )
+}
+
+/// `sqrt(<m + r>+² + <m - r>+²)` from `m` and `r²` with one square root:
+/// `sqrt(2 (m² + r²))` when both principal values are positive (`m ≥ r`),
+/// else `<m + r>+`. The case is chosen without a branch.
+#[inline]
+fn positive_norm(mean: f64, radius2: f64) -> f64 {
+    let both = mean >= 0.0 && mean * mean >= radius2;
+    let (offset, square) = if both {
+        (0.0, 2.0 * (mean * mean + radius2))
+    } else {
+        (mean, radius2)
+    };
+    (offset + square.sqrt()).max(0.0)
 }
 
 /// Smallest `1 - D` used to divide by in the equivalent strain, so that a
@@ -382,4 +402,60 @@ pub fn contact_stress(lattice: &Lattice, pairs: &PairField, c: ContactId) -> Opt
         }
     }
     (n > 0).then(|| sum * (1.0 / n as f64))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn equivalent_strains_by_hand() {
+        let (young, d) = (30e9, 0.25);
+        let modulus = young * (1.0 - d);
+        // Biaxial tension 3 and 1 MPa (principal), rotated by a shear:
+        // σ = [[2, 1], [1, 2]] MPa has principal values 3 and 1.
+        let both = Sym2::new(2e6, 2e6, 1e6);
+        let [plus, minus] = equivalent_strains(&both, d, young);
+        assert_relative_eq!(plus, 10f64.sqrt() * 1e6 / modulus, max_relative = 1e-15);
+        assert_eq!(minus, 0.0);
+        // Tension 3, compression -1: only 3 counts at the peak, only 1 at
+        // the opposite load. σ = [[1, 2], [2, 1]] MPa.
+        let mixed = Sym2::new(1e6, 1e6, 2e6);
+        let [plus, minus] = equivalent_strains(&mixed, d, young);
+        assert_relative_eq!(plus, 3e6 / modulus, max_relative = 1e-15);
+        assert_relative_eq!(minus, 1e6 / modulus, max_relative = 1e-15);
+        // Biaxial compression -2 and -4: nothing at the peak, sqrt(20) opposite.
+        let compression = Sym2::new(-3e6, -3e6, 1e6);
+        let [plus, minus] = equivalent_strains(&compression, d, young);
+        assert_eq!(plus, 0.0);
+        assert_relative_eq!(minus, 20f64.sqrt() * 1e6 / modulus, max_relative = 1e-15);
+        // Uniaxial: the second principal value is 0, on the case boundary.
+        let uniaxial = Sym2::new(2e6, 0.0, 0.0);
+        assert_relative_eq!(
+            equivalent_plus(&uniaxial, d, young),
+            2e6 / modulus,
+            max_relative = 1e-15
+        );
+    }
+
+    #[test]
+    fn the_one_root_norm_is_the_norm_of_the_positive_principal_values() {
+        // Against sqrt(<σ_I>+² + <σ_II>+²) from the principal values, over
+        // a grid that crosses both case boundaries.
+        for a in -20..=20 {
+            for b in -20..=20 {
+                for c in [0.0, 0.3, 1.7] {
+                    let s = Sym2::new(a as f64 * 1e5, b as f64 * 1e5, c * 1e5);
+                    let (first, second) = s.principal_values();
+                    let direct = |x: f64, y: f64| (x.max(0.0).powi(2) + y.max(0.0).powi(2)).sqrt();
+                    let [plus, minus] = equivalent_strains(&s, 0.0, 1.0);
+                    let scale = 1e-12 * (first.abs() + second.abs()) + 1e-300;
+                    assert!((plus - direct(first, second)).abs() <= scale, "{s:?}");
+                    assert!((minus - direct(-second, -first)).abs() <= scale, "{s:?}");
+                    assert_eq!(plus.to_bits(), equivalent_plus(&s, 0.0, 1.0).to_bits());
+                }
+            }
+        }
+    }
 }
