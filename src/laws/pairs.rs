@@ -187,18 +187,17 @@ impl PairField {
 }
 
 /// The factors of [`pair_stress`] that are the same for every pair: the
-/// inverse of the cut's area `d t` (1/m²) and `E0/(1-ν)` (Pa), computed
-/// once per pass.
+/// cut's area `d t` (m²) and `E0/(1-ν)` (Pa), computed once per pass.
 #[derive(Copy, Clone, Debug)]
 struct PairConstants {
-    inverse_area: f64,
+    area: f64,
     bulk: f64,
 }
 
 impl PairConstants {
     fn of(inputs: &PairInputs) -> Self {
         Self {
-            inverse_area: 1.0 / (inputs.lattice.diameter * inputs.thickness),
+            area: inputs.lattice.diameter * inputs.thickness,
             bulk: inputs.elastic.young / (1.0 - inputs.elastic.poisson),
         }
     }
@@ -226,9 +225,9 @@ fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2
     ];
     let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
     let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-    let PairConstants { inverse_area, bulk } = constants;
-    let s_nn = -form(wn, &forces) * inverse_area;
-    let s_nt = -form(wt, &forces) * inverse_area;
+    let PairConstants { area, bulk } = constants;
+    let s_nn = -form(wn, &forces) / area;
+    let s_nt = -form(wt, &forces) / area;
     let d_pair = 0.5 * (damage[c1] + damage[c2]);
     let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
     (Sym2::new(s_nn, s_tt, s_nt), d_pair)
@@ -308,45 +307,26 @@ pub fn mean_over_pairs(
 /// stresses): `ε̄ = sqrt(<σ_I>+² + <σ_II>+²) / (E0 (1 - D_pair))`.
 #[inline]
 pub fn equivalent_strains(stress: &Sym2, d_pair: f64, young: f64) -> [f64; 2] {
-    let (mean, radius2) = mohr(stress);
+    let (first, second) = stress.principal_values();
     let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
     [
-        positive_norm(mean, radius2) / modulus,
-        positive_norm(-mean, radius2) / modulus,
+        positive_norm(first, second) / modulus,
+        positive_norm(-second, -first) / modulus,
     ]
 }
 
 /// `ε̄⁺` alone, the first of [`equivalent_strains`] (the same bits).
 #[inline]
 pub fn equivalent_plus(stress: &Sym2, d_pair: f64, young: f64) -> f64 {
-    let (mean, radius2) = mohr(stress);
+    let (first, second) = stress.principal_values();
     let modulus = young * (1.0 - d_pair).max(MIN_STIFFNESS_FACTOR);
-    positive_norm(mean, radius2) / modulus
+    positive_norm(first, second) / modulus
 }
 
-/// Centre `m` and squared radius `r²` of the stress's Mohr circle: the
-/// principal values are `m ± r`.
+/// `sqrt(<a>+² + <b>+²)`.
 #[inline]
-fn mohr(stress: &Sym2) -> (f64, f64) {
-    let half = 0.5 * (stress.xx - stress.yy);
-    (
-        0.5 * (stress.xx + stress.yy),
-        half * half + stress.xy * stress.xy,
-    )
-}
-
-/// `sqrt(<m + r>+² + <m - r>+²)` from `m` and `r²` with one square root:
-/// `sqrt(2 (m² + r²))` when both principal values are positive (`m ≥ r`),
-/// else `<m + r>+`. The case is chosen without a branch.
-#[inline]
-fn positive_norm(mean: f64, radius2: f64) -> f64 {
-    let both = mean >= 0.0 && mean * mean >= radius2;
-    let (offset, square) = if both {
-        (0.0, 2.0 * (mean * mean + radius2))
-    } else {
-        (mean, radius2)
-    };
-    (offset + square.sqrt()).max(0.0)
+fn positive_norm(a: f64, b: f64) -> f64 {
+    (a.max(0.0).powi(2) + b.max(0.0).powi(2)).sqrt()
 }
 
 /// Smallest `1 - D` used to divide by in the equivalent strain, so that a
@@ -430,32 +410,12 @@ mod tests {
         let [plus, minus] = equivalent_strains(&compression, d, young);
         assert_eq!(plus, 0.0);
         assert_relative_eq!(minus, 20f64.sqrt() * 1e6 / modulus, max_relative = 1e-15);
-        // Uniaxial: the second principal value is 0, on the case boundary.
-        let uniaxial = Sym2::new(2e6, 0.0, 0.0);
-        assert_relative_eq!(
-            equivalent_plus(&uniaxial, d, young),
-            2e6 / modulus,
-            max_relative = 1e-15
-        );
-    }
-
-    #[test]
-    fn the_one_root_norm_is_the_norm_of_the_positive_principal_values() {
-        // Against sqrt(<σ_I>+² + <σ_II>+²) from the principal values, over
-        // a grid that crosses both case boundaries.
-        for a in -20..=20 {
-            for b in -20..=20 {
-                for c in [0.0, 0.3, 1.7] {
-                    let s = Sym2::new(a as f64 * 1e5, b as f64 * 1e5, c * 1e5);
-                    let (first, second) = s.principal_values();
-                    let direct = |x: f64, y: f64| (x.max(0.0).powi(2) + y.max(0.0).powi(2)).sqrt();
-                    let [plus, minus] = equivalent_strains(&s, 0.0, 1.0);
-                    let scale = 1e-12 * (first.abs() + second.abs()) + 1e-300;
-                    assert!((plus - direct(first, second)).abs() <= scale, "{s:?}");
-                    assert!((minus - direct(-second, -first)).abs() <= scale, "{s:?}");
-                    assert_eq!(plus.to_bits(), equivalent_plus(&s, 0.0, 1.0).to_bits());
-                }
-            }
+        // The peak side alone is the same bits.
+        for s in [both, mixed, compression] {
+            assert_eq!(
+                equivalent_plus(&s, d, young).to_bits(),
+                equivalent_strains(&s, d, young)[0].to_bits()
+            );
         }
     }
 }
