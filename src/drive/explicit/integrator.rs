@@ -362,13 +362,14 @@ impl Dynamics {
 
 /// The contacts of every particle with what the force gathering needs of
 /// each, stored in the particle's order (the lattice's particle-to-contact
-/// lists): contact index, normal, and +1 when the particle is the
-/// contact's `i`, -1 when `j`.
+/// lists): contact index and its normal times +1 when the particle is the
+/// contact's `i`, -1 when `j` (the sign folded in: multiplying by ±1 is
+/// exact, so the sums are those of the signed forces bit for bit).
 #[derive(Clone, Debug)]
 pub struct Incidence {
     ptr: Vec<u32>,
     contact: Vec<u32>,
-    normal_sign: Vec<[f64; 3]>,
+    signed_normal: Vec<[f64; 2]>,
     radius: f64,
 }
 
@@ -379,7 +380,7 @@ impl Incidence {
         let mut out = Self {
             ptr: vec![0],
             contact: Vec::new(),
-            normal_sign: Vec::new(),
+            signed_normal: Vec::new(),
             radius: lattice.radius(),
         };
         for p in 0..lattice.particles.len() {
@@ -387,7 +388,7 @@ impl Incidence {
                 let k = c.idx();
                 let sign = if cs.i[k].idx() == p { 1.0 } else { -1.0 };
                 out.contact.push(k as u32);
-                out.normal_sign.push([cs.nx[k], cs.ny[k], sign]);
+                out.signed_normal.push([sign * cs.nx[k], sign * cs.ny[k]]);
             }
             out.ptr.push(out.contact.len() as u32);
         }
@@ -399,15 +400,15 @@ impl Incidence {
     #[inline]
     pub fn force(&self, field: &ContactField, p: usize) -> [f64; 3] {
         let mut f = [0.0; 3];
-        for e in self.ptr[p] as usize..self.ptr[p + 1] as usize {
-            let c = self.contact[e] as usize;
-            let [nx, ny, s] = self.normal_sign[e];
-            let (n, t) = (field.normal[c], field.shear[c]);
-            // N n + T t with t = (-n_y, n_x).
-            let fx = n * nx - t * ny;
-            let fy = n * ny + t * nx;
-            f[0] += s * fx;
-            f[1] += s * fy;
+        let range = self.ptr[p] as usize..self.ptr[p + 1] as usize;
+        for (&c, &[nx, ny]) in self.contact[range.clone()]
+            .iter()
+            .zip(&self.signed_normal[range])
+        {
+            let (n, t) = (field.normal[c as usize], field.shear[c as usize]);
+            // ±(N n + T t) with t = (-n_y, n_x); the moment has no sign.
+            f[0] += n * nx - t * ny;
+            f[1] += n * ny + t * nx;
             f[2] += t * self.radius;
         }
         f
