@@ -147,6 +147,8 @@ pub struct Dynamics {
     inverse_mass: Vec<f64>,
     mass: Vec<f64>,
     motion: Vec<Motion>,
+    /// Particles whose three DOF are all [`Motion::Free`].
+    free: Vec<bool>,
     platen: Option<Platen>,
     load: LoadHistory,
     damping: Damping,
@@ -187,6 +189,10 @@ impl Dynamics {
                 Slot::Free(_) => Motion::Free,
             })
             .collect();
+        let free = motion
+            .chunks(3)
+            .map(|m| m.iter().all(|k| *k == Motion::Free))
+            .collect();
         let inverse_mass = mass
             .iter()
             .zip(&motion)
@@ -215,6 +221,7 @@ impl Dynamics {
             inverse_mass,
             mass,
             motion,
+            free,
             platen,
             load,
             damping,
@@ -299,7 +306,7 @@ impl Dynamics {
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let field = &self.field;
-        let (inverse_mass, motion) = (&self.inverse_mass, &self.motion);
+        let (inverse_mass, motion, free) = (&self.inverse_mass, &self.motion, &self.free);
         let incidence = &self.incidence;
         let chunk = crate::parallel::share(self.u.len() / 3, 256);
         self.u
@@ -310,6 +317,14 @@ impl Dynamics {
                 for l in 0..u.len() / 3 {
                     let p = k * chunk + l;
                     let f = incidence.force(field, p);
+                    if free[p] {
+                        for a in 0..3 {
+                            let (g, local) = (3 * p + a, 3 * l + a);
+                            v[local] += dt * f[a] * inverse_mass[g];
+                            u[local] += dt * v[local];
+                        }
+                        continue;
+                    }
                     for a in 0..3 {
                         let (g, local) = (3 * p + a, 3 * l + a);
                         match motion[g] {
