@@ -320,8 +320,12 @@ impl Dynamics {
                     if free[p] {
                         for a in 0..3 {
                             let (g, local) = (3 * p + a, 3 * l + a);
-                            v[local] += dt * f[a] * inverse_mass[g];
-                            u[local] += dt * v[local];
+                            leapfrog(
+                                &mut u[local],
+                                &mut v[local],
+                                dt * f[a] * inverse_mass[g],
+                                dt,
+                            );
                         }
                         continue;
                     }
@@ -329,8 +333,12 @@ impl Dynamics {
                         let (g, local) = (3 * p + a, 3 * l + a);
                         match motion[g] {
                             Motion::Free => {
-                                v[local] += dt * f[a] * inverse_mass[g];
-                                u[local] += dt * v[local];
+                                leapfrog(
+                                    &mut u[local],
+                                    &mut v[local],
+                                    dt * f[a] * inverse_mass[g],
+                                    dt,
+                                );
                             }
                             Motion::Prescribed(peak) => {
                                 v[local] = peak * (l1 - l0) / dt;
@@ -348,8 +356,7 @@ impl Dynamics {
                 .map(|p| incidence.force(field, p.idx())[platen.axis])
                 .sum();
             let force = platen.peak_force * l0 + internal;
-            platen.v += dt * force / platen.mass;
-            platen.u += dt * platen.v;
+            leapfrog(&mut platen.u, &mut platen.v, dt * force / platen.mass, dt);
             for p in &platen.particles {
                 self.u[3 * p.idx() + platen.axis] = platen.u;
                 self.v[3 * p.idx() + platen.axis] = platen.v;
@@ -373,6 +380,13 @@ impl Dynamics {
             .map(|(v, m)| m * v * v)
             .sum::<f64>()
     }
+}
+
+/// One leapfrog step of a free DOF: `v += Δv`, then `u += Δt v`.
+#[inline]
+fn leapfrog(u: &mut f64, v: &mut f64, dv: f64, dt: f64) {
+    *v += dv;
+    *u += dt * *v;
 }
 
 /// The contacts of every particle with what the force gathering needs of
