@@ -246,11 +246,7 @@ fn resolved_ruptures_follow_the_explicit_ones_within_two_cycles() {
     explicit.solver.damping = Some(0.3);
     explicit.solver.substeps.mode = demfat::case::WithinCycle::Events;
     explicit.stop.max_cycles = 101;
-    let mut quasi = explicit.clone();
-    quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
-    quasi.solver.damping = None;
-    quasi.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
-    quasi.solver.substeps.tolerance = 0.005;
+    let quasi = resolved_twin(&explicit, 0.005);
     let [ex, qs] = [&explicit, &quasi].map(demfat::studies::validate::simulate);
     let order = |r: &demfat::drive::run_loop::RunResult| -> Vec<(u64, usize)> {
         let mut v: Vec<(u64, usize)> = r
@@ -641,12 +637,26 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `explicit` as a quasi-static case: the same, without its dashpots.
+fn quasi_static_twin(explicit: &Case) -> Case {
+    let mut quasi = explicit.clone();
+    quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
+    quasi.solver.damping = None;
+    quasi
+}
+
+/// [`quasi_static_twin`] resolved within the cycle at sub-step `tolerance`.
+fn resolved_twin(explicit: &Case, tolerance: f64) -> Case {
+    let mut resolved = quasi_static_twin(explicit);
+    resolved.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
+    resolved.solver.substeps.tolerance = tolerance;
+    resolved
+}
+
 /// `explicit` run as it is, then quasi-statically, held and resolved at the
 /// default tolerance.
 fn against_explicit(explicit: &Case) -> [demfat::RunResult; 3] {
-    let mut held = explicit.clone();
-    held.solver.kind = demfat::case::SolverKind::Quasistatic;
-    held.solver.damping = None;
+    let held = quasi_static_twin(explicit);
     let mut resolved = held.clone();
     resolved.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
     [explicit, &held, &resolved].map(demfat::studies::validate::simulate)
@@ -1010,11 +1020,7 @@ fn resolved_at_a_fine_tolerance_follows_the_explicit_damage_to_failure() {
     // modes see their first failed contacts in cycle 7.
     let mut explicit = bundled("explicit_small_plate.toml");
     explicit.stop.max_cycles = 7;
-    let mut resolved = explicit.clone();
-    resolved.solver.kind = demfat::case::SolverKind::Quasistatic;
-    resolved.solver.damping = None;
-    resolved.solver.substeps.mode = demfat::case::WithinCycle::Resolved;
-    resolved.solver.substeps.tolerance = 0.00125;
+    let resolved = resolved_twin(&explicit, 0.00125);
     let [ex, re] = [&explicit, &resolved].map(demfat::studies::validate::simulate);
     for n in 1..=6 {
         let (e, r) = (&ex.history[n], &re.history[n]);

@@ -27,12 +27,11 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         let mut cycles = Vec::new();
         let mut worst_row = 0.0f64;
         let mut off_gap = 0;
-        let mut paris = f64::NAN;
+        let paris = paris_of(&growth_plate(a0, d, target), a0, target);
         for k in 0..n {
             let mut case = growth_plate(a0, d, target);
             case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
             case.solver.substeps.mode = WithinCycle::Events;
-            paris = paris_of(&case, a0, target);
             let result = simulate(&case);
             for rows in row_offsets(&case, &result.ruptures) {
                 worst_row = worst_row.max(rows);
