@@ -192,7 +192,9 @@ impl Growth {
     /// Adds the triangle between the previous peak and this one (`field`,
     /// `pairs`) to every intact contact's energy path.
     pub fn accumulate(&mut self, state: &DamageState, field: &ContactField, pairs: &PairField) {
-        self.earlier_pairs = self.latest_pairs.replace(pairs.clone());
+        // The oldest field's storage takes the new one.
+        let latest = copied_into(self.earlier_pairs.take(), pairs);
+        self.earlier_pairs = self.latest_pairs.replace(latest);
         if let Some(a) = &self.previous {
             for c in 0..self.energy.len() {
                 if state.broken[c] || self.restart[c] {
@@ -204,7 +206,7 @@ impl Growth {
             }
         }
         self.restart.iter_mut().for_each(|r| *r = false);
-        self.previous = Some(field.clone());
+        self.previous = Some(copied_into(self.previous.take(), field));
     }
 
     /// Restarts contact `c`'s energy path (it was reset): Σ g = 0, and the
@@ -345,6 +347,17 @@ impl Growth {
             })
             .collect();
         out
+    }
+}
+
+/// `source` copied into `spare`'s storage where there is one.
+fn copied_into<T: Clone>(spare: Option<T>, source: &T) -> T {
+    match spare {
+        Some(mut t) => {
+            t.clone_from(source);
+            t
+        }
+        None => source.clone(),
     }
 }
 

@@ -39,6 +39,9 @@ pub struct QuasiStatic {
     pub(super) row_idx: Vec<usize>,
     /// For each contact, the value slot of each of its 36 local entries (row-major).
     pub(super) entry_slot: Vec<[u32; 36]>,
+    /// The contacts with a DOF prescribed at a non-zero value, in order:
+    /// the only ones that move a term to the right-hand side.
+    pub(super) loaded_contacts: Vec<u32>,
     pub(super) values: Vec<f64>,
     pub(super) factor: Factor,
     pub(super) rhs: Vec<f64>,
@@ -111,6 +114,7 @@ impl QuasiStatic {
             (side, Factor::Whole(Box::new(w)), pattern)
         };
         let entry_slot = entry_slots(lattice, &dofs, &col_ptr, &row_idx, side);
+        let loaded_contacts = loaded_contacts(lattice, &dofs);
         let nnz = row_idx.len();
         let mut solver = Self {
             factor,
@@ -120,6 +124,7 @@ impl QuasiStatic {
             col_ptr,
             row_idx,
             entry_slot,
+            loaded_contacts,
             anchors: Vec::new(),
             anchor_stiffness: 0.0,
             diagonal: Vec::new(),
@@ -193,26 +198,28 @@ impl QuasiStatic {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         self.rhs.copy_from_slice(&self.dofs.load);
         let cs = &lattice.contacts;
-        let r = lattice.radius();
         for c in 0..cs.len() {
             let factor = stiffness_factor[c];
             if factor == 0.0 {
                 continue;
             }
-            let frame = ContactFrame {
-                n: [cs.nx[c], cs.ny[c]],
-                radius: r,
-            };
-            let k = law.stiffness(&frame, 1.0 - factor);
+            let k = law.stiffness(&contact_frame(lattice, c), 1.0 - factor);
             let slots = &self.entry_slot[c];
             for (e, &s) in slots.iter().enumerate() {
                 if s != SKIP {
                     self.values[s as usize] += k[e / 6][e % 6];
                 }
             }
-            // Prescribed displacements move to the right-hand side.
-            let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
-            let g = dof_indices(i, j);
+        }
+        // Prescribed displacements move to the right-hand side.
+        for &c in &self.loaded_contacts {
+            let c = c as usize;
+            let factor = stiffness_factor[c];
+            if factor == 0.0 {
+                continue;
+            }
+            let k = law.stiffness(&contact_frame(lattice, c), 1.0 - factor);
+            let g = dof_indices(cs.i[c].idx(), cs.j[c].idx());
             for b in 0..6 {
                 let ub = self.dofs.prescribed[g[b]];
                 if ub == 0.0 || self.dofs.slot[g[b]] != Slot::Fixed {
@@ -228,6 +235,7 @@ impl QuasiStatic {
         for &a in &self.anchors {
             self.values[a as usize] += self.anchor_stiffness;
         }
+        let r = lattice.radius();
         for &(a, rotation) in &self.diagonal {
             self.values[a as usize] += if rotation {
                 self.ground * r * r
@@ -368,4 +376,26 @@ impl QuasiStatic {
         self.solves += 1;
         Ok(u)
     }
+}
+
+/// The frame of contact `c`.
+fn contact_frame(lattice: &Lattice, c: usize) -> ContactFrame {
+    let cs = &lattice.contacts;
+    ContactFrame {
+        n: [cs.nx[c], cs.ny[c]],
+        radius: lattice.radius(),
+    }
+}
+
+/// The contacts with a DOF prescribed at a non-zero value (in order).
+fn loaded_contacts(lattice: &Lattice, dofs: &DofMap) -> Vec<u32> {
+    let cs = &lattice.contacts;
+    (0..cs.len())
+        .filter(|&c| {
+            dof_indices(cs.i[c].idx(), cs.j[c].idx())
+                .iter()
+                .any(|&g| dofs.slot[g] == Slot::Fixed && dofs.prescribed[g] != 0.0)
+        })
+        .map(|c| c as u32)
+        .collect()
 }
