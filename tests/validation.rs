@@ -85,6 +85,15 @@ fn with_events_the_crack_follows_paris_on_its_row() {
 }
 
 #[test]
+fn resolved_the_crack_follows_its_own_paris_law() {
+    // The damage resolved inside the cycles: each tip's cycles from a0 =
+    // 10 mm to 20 mm at d = 2 mm within 10 % of the Paris law with the
+    // lattice's own ΔK (one sample at substep tolerance 0.01; `demfat
+    // validate` averages two, `--full` three at each of three tolerances).
+    assert_gates_pass(&validate::resolved_own_paris(0.002, &[(0.01, 1)]));
+}
+
+#[test]
 fn crack_grows_on_its_line_with_both_tips_in_step() {
     assert_gates_pass(&validate::crack_growth(0.010, 0.002, 0.0205));
 }

@@ -20,7 +20,7 @@ mod sub_cycle;
 mod uncracked;
 
 pub use crack::{crack_growth, fig18_stiffness, kcal, load_spread};
-pub use sub_cycle::events_convergence;
+pub use sub_cycle::{events_convergence, own_paris, resolved_own_paris};
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
@@ -316,6 +316,16 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
             } else {
                 &[(0.002, 3)]
             })
+        }),
+        Box::new(move || {
+            resolved_own_paris(
+                0.002,
+                if full {
+                    &[(0.02, 3), (0.01, 3), (0.005, 3)]
+                } else {
+                    &[(0.01, 2)]
+                },
+            )
         }),
         Box::new(|| fig18_stiffness(&[0.0, 0.002])),
         Box::new(move || {

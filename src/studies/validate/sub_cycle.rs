@@ -8,16 +8,25 @@
 //! cycle at which the crack passes 20 mm moves by a few. Each d is
 //! therefore run at the amplitude times `1 + k · 1e-12`, k = 0 … runs - 1,
 //! and the mean is compared.
+//!
+//! Both schemes are also set against the law their rules integrate: each
+//! rupture's Paris rate `c ΔK^m` uses the lattice's ΔK from the damage
+//! path, and summing `da / (c ΔK^m)` along each tip gives the cycles that
+//! law allows ([`own_paris`]). With the damage resolved inside the cycles
+//! the crack follows it; with the damage held a tip reaches D = 1 late and
+//! waits.
 
 use super::crack::{cycles_to_crack, growth_plate, row_offsets};
 use super::{mm, paris_of, references, simulate, Check};
 use crate::drive::within_cycle::WithinCycle;
+use crate::fracture::growth::Rupture;
 
 /// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
 /// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
 /// within one row spacing of the crack's gap (gated); and, with three d or
 /// more, the change of the mean between the two finest smaller than the
-/// change before (gated).
+/// change before (gated); each tip's cycles against Paris with the
+/// lattice's own ΔK ([`own_paris`], info).
 pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
     let (a0, target) = (0.010, 0.020);
     let r = references().crack_growth;
@@ -27,6 +36,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         let mut cycles = Vec::new();
         let mut worst_row = 0.0f64;
         let mut off_gap = 0;
+        let mut tips = (0.0, 0.0);
         let paris = paris_of(&growth_plate(a0, d, target), a0, target);
         for k in 0..n {
             let mut case = growth_plate(a0, d, target);
@@ -38,6 +48,10 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
                 off_gap += usize::from(rows > 0.0);
             }
             cycles.push(cycles_to_crack(&result.history, target).map_or(f64::NAN, |n| n as f64));
+            let centre = 0.5 * case.geometry.width;
+            let (m, p) =
+                own_paris(&result.ruptures, centre, d, target).unwrap_or((f64::NAN, f64::NAN));
+            tips = (tips.0 + m / n as f64, tips.1 + p / n as f64);
         }
         let mean = cycles.iter().sum::<f64>() / cycles.len() as f64;
         let listed = cycles
@@ -60,6 +74,12 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             format!("≤ {}", r.max_row_offset),
             format!("{off_gap} ruptures off the gap in {n} runs"),
         ));
+        checks.push(Check::info(
+            format!("{label}: each tip's cycles to 20 mm against Paris with the lattice's ΔK"),
+            tips.0,
+            tips.1,
+            format!("{:.3} x; Paris with Tada's K: {paris:.1}", tips.0 / tips.1),
+        ));
         means.push((d, mean, paris));
     }
     if means.len() > 2 {
@@ -81,4 +101,146 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         ));
     }
     checks
+}
+
+/// Each tip's growth to `a1` against the Paris law with the lattice's own
+/// ΔK: for the tips left and right of `centre`, the cycle of the last
+/// rupture that advanced the tip to at most `a1` from the centre, and the
+/// sum over those advancing ruptures of `da / (c ΔK^m)` (the events'
+/// `dadn`), `da = d/2` (the centre crack's cos ψ = 1). Ruptures behind a
+/// tip (face contacts) do not advance it and are left out. Means over the
+/// two tips; None unless both have advanced.
+pub fn own_paris(ruptures: &[Rupture], centre: f64, d: f64, a1: f64) -> Option<(f64, f64)> {
+    let mut measured = Vec::new();
+    let mut predicted = Vec::new();
+    for side in [-1.0, 1.0] {
+        let (mut reach, mut last, mut time) = (0.0f64, None, 0.0);
+        for r in ruptures {
+            let from_centre = (r.x - centre) * side;
+            if from_centre > reach + 1e-9 && from_centre <= a1 + 1e-9 {
+                reach = from_centre;
+                last = Some(r.cycle as f64);
+                time += 0.5 * d / r.dadn;
+            }
+        }
+        measured.push(last?);
+        predicted.push(time);
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    Some((mean(&measured), mean(&predicted)))
+}
+
+/// Crack growth with the damage resolved inside the cycles
+/// (`solver.within_cycle = "resolved"`) against the crack law it
+/// integrates: a0 = 10 mm to 20 mm at `d`, for each `(substep tolerance,
+/// runs)`, each tip's cycles against the Paris law with the lattice's own
+/// ΔK ([`own_paris`]; mean over the runs within 10 %, gated), and that law's
+/// cycles against Paris with Tada's K (info: the lattice's ΔK from the
+/// damage path runs above Tada's).
+pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
+    let (a0, target) = (0.010, 0.020);
+    let mut checks = Vec::new();
+    let mut excess = Vec::new();
+    for &(tolerance, n) in tolerances {
+        let (mut measured, mut predicted) = (Vec::new(), Vec::new());
+        let case0 = growth_plate(a0, d, target);
+        let centre = 0.5 * case0.geometry.width;
+        for k in 0..n {
+            let mut case = growth_plate(a0, d, target);
+            case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
+            case.solver.substeps.mode = WithinCycle::Resolved;
+            case.solver.substeps.tolerance = tolerance;
+            let result = simulate(&case);
+            let (m, p) =
+                own_paris(&result.ruptures, centre, d, target).unwrap_or((f64::NAN, f64::NAN));
+            measured.push(m);
+            predicted.push(p);
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (m, p) = (mean(&measured), mean(&predicted));
+        let listed = measured
+            .iter()
+            .zip(&predicted)
+            .map(|(m, p)| format!("{m:.1}/{p:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let label = format!(
+            "resolved crack growth, a0 = 10 mm, d = {}, substep tolerance {tolerance}",
+            mm(d)
+        );
+        checks.push(Check::relative(
+            format!(
+                "{label}: each tip's cycles to 20 mm over {n} runs (Paris with the lattice's ΔK)"
+            ),
+            m,
+            p,
+            0.10,
+            format!("{:.3} x; runs (cycles/own Paris): {listed}", m / p),
+        ));
+        let tada = paris_of(&case0, a0, target);
+        checks.push(Check::info(
+            format!("{label}: Paris with the lattice's ΔK against Paris with Tada's K (cycles)"),
+            p,
+            tada,
+            "the damage path's ΔK runs above Tada's",
+        ));
+        excess.push((tolerance, m / p - 1.0));
+    }
+    if excess.len() > 1 {
+        let listed = excess
+            .iter()
+            .map(|(t, e)| format!("{t}: {:+.1} %", 100.0 * e))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let (first, last) = (excess[0].1, excess[excess.len() - 1].1);
+        checks.push(Check::at_most(
+            "resolved crack growth: excess over the lattice's Paris at the finest tolerance over that at the coarsest"
+                .to_string(),
+            last / first,
+            1.0,
+            "≤ 1".to_string(),
+            format!("by tolerance: {listed}"),
+        ));
+    }
+    checks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::ids::ContactId;
+
+    fn rupture(cycle: u64, x: f64, dadn: f64) -> Rupture {
+        Rupture {
+            cycle,
+            contact: ContactId::from_usize(0),
+            x,
+            y: 0.06,
+            crack_length: 0.0,
+            delta_g: 0.0,
+            delta_k: 0.0,
+            dadn,
+        }
+    }
+
+    #[test]
+    fn own_paris_by_hand() {
+        // d = 2 mm: da = 1 mm. Left tip: advances at cycle 5 (dadn 1e-4:
+        // 10 cycles) and 9 (2e-4: 5 cycles); a face contact behind it
+        // breaks at cycle 6 (it would add 1000). Right tip: cycle 4 (10
+        // cycles); its rupture beyond a1 = 20 mm is left out.
+        let c = 0.04;
+        let ruptures = [
+            rupture(4, c + 0.0105, 1e-4),
+            rupture(5, c - 0.0105, 1e-4),
+            rupture(6, c - 0.009, 1e-6),
+            rupture(9, c - 0.011, 2e-4),
+            rupture(12, c + 0.021, 1e-4),
+        ];
+        let (measured, predicted) = own_paris(&ruptures, c, 0.002, 0.020).unwrap();
+        assert!((measured - 6.5).abs() < 1e-12);
+        assert!((predicted - 12.5).abs() < 1e-9);
+        // One tip only: no figure.
+        assert!(own_paris(&ruptures[..1], c, 0.002, 0.020).is_none());
+    }
 }
