@@ -54,6 +54,13 @@ pub fn crack_normals(direction: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The crack advance of one rupture, `da = (d/2) cos ψ`, m (eq. 14), for
+/// discs of diameter `diameter` and the tip's [`advance_cosine`].
+#[inline]
+pub fn advance_length(diameter: f64, cos_psi: f64) -> f64 {
+    0.5 * diameter * cos_psi
+}
+
 /// `cos ψ` of a tip whose major principal stress points at `angle` (rad
 /// from x), ψ the angle between that direction and the normal of the row
 /// family the crack runs on: the largest `|cos(angle - n)|` over `normals`
@@ -290,7 +297,7 @@ impl Growth {
                     .map(|s| advance_cosine(s.principal().angle, &model.crack_normals))
                     .unwrap_or(1.0)
                     .max(1e-6);
-                let da = 0.5 * l.diameter * cos_psi;
+                let da = advance_length(l.diameter, cos_psi);
                 // At the reference load, then for the running one.
                 let delta_g = self.energy[k] / (model.thickness * da);
                 let delta_k = (model.elastic.young * delta_g).sqrt();

@@ -19,7 +19,7 @@
 use super::crack::{cycles_to_crack, growth_plate, row_offsets};
 use super::{mm, paris_of, references, simulate, Check};
 use crate::drive::within_cycle::WithinCycle;
-use crate::fracture::growth::Rupture;
+use crate::fracture::growth::{advance_length, Rupture};
 
 /// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
 /// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
@@ -120,7 +120,7 @@ pub fn own_paris(ruptures: &[Rupture], centre: f64, d: f64, a1: f64) -> Option<(
             if from_centre > reach + 1e-9 && from_centre <= a1 + 1e-9 {
                 reach = from_centre;
                 last = Some(r.cycle as f64);
-                time += 0.5 * d / r.dadn;
+                time += advance_length(d, 1.0) / r.dadn;
             }
         }
         measured.push(last?);
