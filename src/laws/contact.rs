@@ -24,6 +24,16 @@ pub struct ContactFrame {
 }
 
 impl ContactFrame {
+    /// The frame of contact `c` of `lattice`.
+    #[inline]
+    pub fn of(lattice: &crate::lattice::Lattice, c: usize) -> Self {
+        let cs = &lattice.contacts;
+        Self {
+            n: [cs.nx[c], cs.ny[c]],
+            radius: lattice.radius(),
+        }
+    }
+
     /// Tangent `t = (-n_y, n_x)`.
     #[inline]
     pub fn tangent(&self) -> [f64; 2] {

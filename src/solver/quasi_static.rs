@@ -203,7 +203,7 @@ impl QuasiStatic {
             if factor == 0.0 {
                 continue;
             }
-            let k = law.stiffness(&contact_frame(lattice, c), 1.0 - factor);
+            let k = law.stiffness(&ContactFrame::of(lattice, c), 1.0 - factor);
             let slots = &self.entry_slot[c];
             for (e, &s) in slots.iter().enumerate() {
                 if s != SKIP {
@@ -218,7 +218,7 @@ impl QuasiStatic {
             if factor == 0.0 {
                 continue;
             }
-            let k = law.stiffness(&contact_frame(lattice, c), 1.0 - factor);
+            let k = law.stiffness(&ContactFrame::of(lattice, c), 1.0 - factor);
             let g = dof_indices(cs.i[c].idx(), cs.j[c].idx());
             for b in 0..6 {
                 let ub = self.dofs.prescribed[g[b]];
@@ -375,15 +375,6 @@ impl QuasiStatic {
         let u = self.back_substitute();
         self.solves += 1;
         Ok(u)
-    }
-}
-
-/// The frame of contact `c`.
-fn contact_frame(lattice: &Lattice, c: usize) -> ContactFrame {
-    let cs = &lattice.contacts;
-    ContactFrame {
-        n: [cs.nx[c], cs.ny[c]],
-        radius: lattice.radius(),
     }
 }
 

@@ -85,15 +85,10 @@ impl QuasiStatic {
     /// would cost more than [`Self::update_budget`] or store more than the
     /// factor.
     pub(super) fn track(&mut self, lattice: &Lattice, contacts: &[u32], forced: bool) -> bool {
-        let cs = &lattice.contacts;
-        let r = lattice.radius();
         let mut columns = Vec::with_capacity(2 * contacts.len());
         for &c in contacts {
             let c = c as usize;
-            let frame = ContactFrame {
-                n: [cs.nx[c], cs.ny[c]],
-                radius: r,
-            };
+            let frame = ContactFrame::of(lattice, c);
             let g = contact_dofs(lattice, &self.dofs, c);
             for b in [frame.b_normal(), frame.b_tangent()] {
                 let column: Column = g
