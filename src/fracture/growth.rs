@@ -199,9 +199,7 @@ impl Growth {
     /// Adds the triangle between the previous peak and this one (`field`,
     /// `pairs`) to every intact contact's energy path.
     pub fn accumulate(&mut self, state: &DamageState, field: &ContactField, pairs: &PairField) {
-        // The oldest field's storage takes the new one.
-        let latest = copied_into(self.earlier_pairs.take(), pairs);
-        self.earlier_pairs = self.latest_pairs.replace(latest);
+        self.earlier_pairs = self.latest_pairs.replace(pairs.clone());
         if let Some(a) = &self.previous {
             for c in 0..self.energy.len() {
                 if state.broken[c] || self.restart[c] {
@@ -213,7 +211,7 @@ impl Growth {
             }
         }
         self.restart.iter_mut().for_each(|r| *r = false);
-        self.previous = Some(copied_into(self.previous.take(), field));
+        self.previous = Some(field.clone());
     }
 
     /// Restarts contact `c`'s energy path (it was reset): Σ g = 0, and the
@@ -354,17 +352,6 @@ impl Growth {
             })
             .collect();
         out
-    }
-}
-
-/// `source` copied into `spare`'s storage where there is one.
-fn copied_into<T: Clone>(spare: Option<T>, source: &T) -> T {
-    match spare {
-        Some(mut t) => {
-            t.clone_from(source);
-            t
-        }
-        None => source.clone(),
     }
 }
 

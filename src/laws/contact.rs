@@ -196,7 +196,7 @@ mod tests {
 }
 
 /// Displacements and forces of every contact for one displacement field.
-#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactField {
     /// Normal relative displacement dn, m.
     pub dn: Vec<f64>,
@@ -206,25 +206,6 @@ pub struct ContactField {
     pub normal: Vec<f64>,
     /// Shear force T, N.
     pub shear: Vec<f64>,
-}
-
-impl Clone for ContactField {
-    fn clone(&self) -> Self {
-        Self {
-            dn: self.dn.clone(),
-            dt: self.dt.clone(),
-            normal: self.normal.clone(),
-            shear: self.shear.clone(),
-        }
-    }
-
-    /// Field by field, reusing the vectors' storage.
-    fn clone_from(&mut self, source: &Self) {
-        self.dn.clone_from(&source.dn);
-        self.dt.clone_from(&source.dt);
-        self.normal.clone_from(&source.normal);
-        self.shear.clone_from(&source.shear);
-    }
 }
 
 /// Dashpots on the relative normal and tangential velocity of each contact

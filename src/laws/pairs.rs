@@ -107,7 +107,7 @@ pub struct PairInputs<'a> {
 }
 
 /// Strain and stress of every pair for one solved state.
-#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct PairField {
     /// Symmetric strain ε of each pair.
     pub strain: Vec<Sym2>,
@@ -120,27 +120,6 @@ pub struct PairField {
     /// Equivalent strains `[ε̄⁺, ε̄⁻]` of each pair (eq. 11; 0 where the
     /// pair does not exist).
     pub equivalent: Vec<[f64; 2]>,
-}
-
-impl Clone for PairField {
-    fn clone(&self) -> Self {
-        Self {
-            strain: self.strain.clone(),
-            stress: self.stress.clone(),
-            damage: self.damage.clone(),
-            exists: self.exists.clone(),
-            equivalent: self.equivalent.clone(),
-        }
-    }
-
-    /// Field by field, reusing the vectors' storage.
-    fn clone_from(&mut self, source: &Self) {
-        self.strain.clone_from(&source.strain);
-        self.stress.clone_from(&source.stress);
-        self.damage.clone_from(&source.damage);
-        self.exists.clone_from(&source.exists);
-        self.equivalent.clone_from(&source.equivalent);
-    }
 }
 
 impl PairField {

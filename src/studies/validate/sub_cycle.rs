@@ -53,7 +53,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
                 own_paris(&result.ruptures, centre, d, target).unwrap_or((f64::NAN, f64::NAN));
             tips = (tips.0 + m / n as f64, tips.1 + p / n as f64);
         }
-        let mean = cycles.iter().sum::<f64>() / cycles.len() as f64;
+        let mean = mean(&cycles);
         let listed = cycles
             .iter()
             .map(|c| format!("{c}"))
@@ -126,7 +126,6 @@ pub fn own_paris(ruptures: &[Rupture], centre: f64, d: f64, a1: f64) -> Option<(
         measured.push(last?);
         predicted.push(time);
     }
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     Some((mean(&measured), mean(&predicted)))
 }
 
@@ -141,10 +140,11 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
     let (a0, target) = (0.010, 0.020);
     let mut checks = Vec::new();
     let mut excess = Vec::new();
+    let case0 = growth_plate(a0, d, target);
+    let centre = 0.5 * case0.geometry.width;
+    let tada = paris_of(&case0, a0, target);
     for &(tolerance, n) in tolerances {
         let (mut measured, mut predicted) = (Vec::new(), Vec::new());
-        let case0 = growth_plate(a0, d, target);
-        let centre = 0.5 * case0.geometry.width;
         for k in 0..n {
             let mut case = growth_plate(a0, d, target);
             case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
@@ -156,7 +156,6 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
             measured.push(m);
             predicted.push(p);
         }
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (m, p) = (mean(&measured), mean(&predicted));
         let listed = measured
             .iter()
@@ -177,7 +176,6 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
             0.10,
             format!("{:.3} x; runs (cycles/own Paris): {listed}", m / p),
         ));
-        let tada = paris_of(&case0, a0, target);
         checks.push(Check::info(
             format!("{label}: Paris with the lattice's ΔK against Paris with Tada's K (cycles)"),
             p,
@@ -202,6 +200,11 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
         ));
     }
     checks
+}
+
+/// The mean of `v`.
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
 }
 
 #[cfg(test)]
