@@ -17,6 +17,7 @@ use crate::drive::run_loop::{self, Checkpoint, Checkpoints, RunError, RunResult,
 use crate::drive::within_cycle::WithinCycle;
 use crate::io::outputs::{history_columns, EventsCsv, HistoryCsv, Progress, Snapshots};
 use crate::io::vtk::VtkSeries;
+use crate::laws::paris::DeltaK;
 use crate::model::Model;
 use crate::solver::quasi_static::{QuasiStatic, Reuse};
 
@@ -137,7 +138,7 @@ fn mode_mismatch() -> Failure {
 }
 
 /// The run-loop settings of a case: its stops and the snapshot cycles.
-pub fn settings(case: &Case) -> RunSettings {
+pub fn settings(case: &Case, model: &Model) -> RunSettings {
     RunSettings {
         limits: limits(case),
         landmarks: {
@@ -151,6 +152,10 @@ pub fn settings(case: &Case) -> RunSettings {
             l
         },
         schedule: case.loading.schedule.clone(),
+        elastic_release: model
+            .paris
+            .filter(|p| p.delta_k == DeltaK::Elastic)
+            .map(|_| model.dofs(case)),
     }
 }
 
@@ -337,7 +342,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
     if let Some(p) = progress.as_mut() {
         observers.push(p);
     }
-    let mut run_settings = settings(case);
+    let mut run_settings = settings(case, &model);
     if case.output.plots {
         run_settings.landmarks.extend(&map_cycles);
         run_settings.landmarks.sort_unstable();

@@ -849,7 +849,7 @@ fn checkpointed_run(
     use std::sync::atomic::AtomicBool;
     type Saved = Checkpoint<ExplicitSaved>;
     let model = Model::from_case(case).unwrap();
-    let settings = demfat::runner::settings(case);
+    let settings = demfat::runner::settings(case, &model);
     let stop = AtomicBool::new(false);
     let go = |checkpoints: Option<Checkpoints<ExplicitSaved>>, resume: Option<Saved>| {
         let mut stepper = demfat::runner::explicit_stepper(case, &model).unwrap();

@@ -546,7 +546,7 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
         case.solver.factorisation = mode;
         case.stop.max_cycles = 40;
         let model = Model::from_case(&case).unwrap();
-        let settings = demfat::runner::settings(&case);
+        let settings = demfat::runner::settings(&case, &model);
         let solver = || {
             let mut s = QuasiStatic::new(&model.lattice, model.dofs(&case)).unwrap();
             s.set_reuse(Some(reuse));

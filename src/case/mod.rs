@@ -301,6 +301,7 @@ impl Case {
                     .toughness
                     .map(|v| positive("paris.toughness", v))
                     .transpose()?,
+                delta_k: p.delta_k.unwrap_or_default(),
             }),
             None => None,
         };

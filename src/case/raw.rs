@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use crate::drive::within_cycle::WithinCycle;
+pub use crate::laws::paris::DeltaK;
 use crate::model::boundary::Control;
 
 /// `geometry.shape`.
@@ -129,6 +130,7 @@ pub struct Paris {
     pub m: f64,
     pub threshold: Option<f64>,
     pub toughness: Option<f64>,
+    pub delta_k: Option<DeltaK>,
 }
 
 /// `[loading]`.

@@ -18,10 +18,13 @@ use crate::drive::observer::{save_all, Observer, ObserverState};
 use crate::drive::stepper::{Advance, CycleEvents, Events, Resolved, StepRequest, Stepper};
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
-use crate::lattice::ids::ParticleId;
+use crate::fracture::release::ElasticRelease;
+use crate::lattice::ids::{ContactId, ParticleId};
+use crate::model::boundary::DofMap;
 use crate::model::schedule::Schedule;
 use crate::model::state::DamageState;
 use crate::model::Model;
+use crate::solver::quasi_static::SolveError;
 
 /// What the loop needs besides the stepper: when to stop and which cycles
 /// it must land on.
@@ -34,6 +37,9 @@ pub struct RunSettings {
     /// A load history in blocks: steps land on its boundaries, and each
     /// block's load sets the damage rates (None: constant amplitude).
     pub schedule: Option<Schedule>,
+    /// With `paris.delta_k = "elastic"`: the case's boundary conditions,
+    /// for the lattice whose elastic release gives ΔK.
+    pub elastic_release: Option<DofMap>,
 }
 
 /// Format version of [`Checkpoint`]; a checkpoint of another version is
@@ -139,6 +145,10 @@ pub fn run<S: Stepper>(
     let mut peak = stepper.start(model, &mut state)?;
     let undamaged = peak.response;
     let mut growth = model.paris.map(|p| Growth::new(p, state.y.len()));
+    let mut release = match (&growth, &settings.elastic_release) {
+        (Some(_), Some(dofs)) => Some(ElasticRelease::new(model, dofs.clone())?),
+        _ => None,
+    };
     if let Some(g) = growth.as_mut() {
         g.accumulate(&state, &peak.field, &peak.pairs);
     }
@@ -250,6 +260,7 @@ pub fn run<S: Stepper>(
             let mut within = Within {
                 model,
                 growth: growth.as_mut(),
+                release: release.as_mut(),
                 observers: &mut *observers,
                 before: &before,
                 cycle: cycle + 1,
@@ -298,7 +309,7 @@ pub fn run<S: Stepper>(
         }
         let events = resolve_events(
             model,
-            g,
+            (g, release.as_mut()),
             &mut state,
             (cycle, cycle as f64),
             settings.schedule.as_ref(),
@@ -348,6 +359,7 @@ pub fn run<S: Stepper>(
 struct Within<'a, 'o> {
     model: &'a Model,
     growth: Option<&'a mut Growth>,
+    release: Option<&'a mut ElasticRelease>,
     observers: &'a mut [&'o mut dyn Observer],
     /// D of every contact at the start of the step (for the tips' rates).
     before: &'a [f64],
@@ -389,7 +401,7 @@ impl CycleEvents for Within<'_, '_> {
             .collect();
         let events = resolve_events(
             self.model,
-            g,
+            (g, self.release.as_deref_mut()),
             state,
             (self.cycle, at),
             self.schedule,
@@ -424,17 +436,17 @@ impl CycleEvents for Within<'_, '_> {
 /// at `(cycle, at)` (the ruptures' cycle, the time in cycles for N_c;
 /// under a load `schedule`, N_c on its Paris clock and ΔK at the load of
 /// `cycle`), reports the ruptures to the observers and, after ruptures,
-/// removes the fragments.
-#[allow(clippy::too_many_arguments)]
+/// removes the fragments. With `release`, the tips' ΔK comes from their
+/// elastic release.
 fn resolve_events(
     model: &Model,
-    growth: &mut Growth,
+    (growth, release): (&mut Growth, Option<&mut ElasticRelease>),
     state: &mut DamageState,
     (cycle, at): (u64, f64),
     schedule: Option<&Schedule>,
     rate_d: &[f64],
     observers: &mut [&mut dyn Observer],
-) -> std::io::Result<Events> {
+) -> Result<Events, RunError> {
     let (at, load) = match (schedule, model.paris) {
         (Some(s), Some(p)) => (
             s.paris_clock(at, p.m, model.ratio),
@@ -442,6 +454,14 @@ fn resolve_events(
         ),
         _ => (at, None),
     };
+    if let Some(release) = release {
+        growth.released = (0..state.y.len())
+            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+            .map(ContactId::from_usize)
+            .filter(|&c| Growth::is_tip(model, state, rate_d, c))
+            .map(|c| Ok((c.idx(), release.energy(model, state, c)?)))
+            .collect::<Result<_, SolveError>>()?;
+    }
     let resolution = growth.resolve(model, state, cycle, at, load, rate_d);
     for r in &resolution.ruptures {
         for o in observers.iter_mut() {

@@ -10,6 +10,9 @@
 //!   last reset. The state at which a contact reaches D = 1 is solved with
 //!   that contact at zero stiffness (the jump controller lands on it), so the
 //!   last triangle is the closing term `max(N_last, 0) max(dn_1, 0)/2`.
+//!   With `paris.delta_k = "elastic"` the tip's elastic release from the
+//!   undamaged lattice with the crack as it stands takes the place of Σ g
+//!   ([`super::release`]).
 //! - `ΔG = Σ g / (t da)`, `da = (d/2) cos ψ`, ψ between the principal
 //!   direction of the tip's stress and the normal of the row family the
 //!   crack runs along (the one closest to the plane the stress opens,
@@ -140,6 +143,9 @@ pub struct Growth {
     /// (at D = 1 its pairs carry only their other contact's force).
     latest_pairs: Option<PairField>,
     earlier_pairs: Option<PairField>,
+    /// The elastic release (J) of tips at D = 1 ([`super::release`]):
+    /// their energy in place of the path's in the next [`Self::resolve`].
+    pub released: Vec<(usize, f64)>,
 }
 
 /// What of [`Growth`] a checkpoint must keep: the rest is the current
@@ -180,6 +186,7 @@ impl Growth {
             restart: cp.restart,
             latest_pairs: Some(pairs.clone()),
             earlier_pairs: cp.earlier_pairs,
+            released: Vec::new(),
         }
     }
 
@@ -193,6 +200,7 @@ impl Growth {
             restart: vec![false; contacts],
             latest_pairs: None,
             earlier_pairs: None,
+            released: Vec::new(),
         }
     }
 
@@ -297,7 +305,12 @@ impl Growth {
                     .max(1e-6);
                 let da = advance_length(l.diameter, cos_psi);
                 // At the reference load, then for the running one.
-                let delta_g = self.energy[k] / (model.thickness * da);
+                let energy = self
+                    .released
+                    .iter()
+                    .find(|(r, _)| *r == k)
+                    .map_or(self.energy[k], |&(_, e)| e);
+                let delta_g = energy / (model.thickness * da);
                 let delta_k = (model.elastic.young * delta_g).sqrt();
                 let c_here = self.paris.c * model.factors.of(Parameter::ParisC, k);
                 let dadn = c_here * delta_k.powf(self.paris.m);
@@ -337,6 +350,7 @@ impl Growth {
             .into_iter()
             .map(|(k, cycles)| (k, self.since[k] + cycles, cycles))
             .collect();
+        self.released.clear();
         let crack_length = model.crack_length(state);
         out.ruptures = broke
             .into_iter()

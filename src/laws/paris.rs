@@ -1,7 +1,7 @@
 //! The Paris law of fatigue crack growth, `da/dN = c ΔK^m`, with its
 //! optional threshold and toughness (SPEC §5).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::laws::damage::LoadRatio;
 
@@ -16,6 +16,22 @@ pub struct Paris {
     pub threshold: Option<f64>,
     /// Toughness K_c, Pa·√m.
     pub toughness: Option<f64>,
+    /// Where a tip's ΔK comes from.
+    pub delta_k: DeltaK,
+}
+
+/// Where the ΔK of the rupture criterion comes from (`paris.delta_k`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DeltaK {
+    /// The energy released along the tip contact's own damage path (SPEC
+    /// §5): the damage around the tip adds to it.
+    #[default]
+    DamagePath,
+    /// The elastic release of the tip contact from the undamaged lattice
+    /// with the crack as it stands ([`crate::fracture::release`]): the
+    /// lattice's static K-calibration at the current crack.
+    Elastic,
 }
 
 /// `ΔK / K_max` of a cycle at load ratio R: `1 - R` when R > 0, and 1 when

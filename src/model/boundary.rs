@@ -132,7 +132,7 @@ pub enum Slot {
 
 /// Mapping of the full DOF vector to the reduced system, the prescribed
 /// displacements and the load at the peak.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DofMap {
     /// Slot of each full DOF.
     pub slot: Vec<Slot>,

@@ -15,6 +15,7 @@ pub const ARTICLE_PARIS: Paris = Paris {
     m: 1.03,
     threshold: None,
     toughness: None,
+    delta_k: crate::laws::paris::DeltaK::DamagePath,
 };
 
 /// Parses a case bundled into the binary (`cases/`); every bundled case is
