@@ -694,3 +694,70 @@ fn resolved_cycles_resolve_crack_events_at_their_load_step() {
         held.cycles()
     );
 }
+
+#[test]
+fn a_resumed_run_with_the_elastic_delta_k_repeats_its_ruptures() {
+    // `paris.delta_k = "elastic"` keeps its own lattice and caches its
+    // releases per crack; a run resumed from a checkpoint (with the cache
+    // empty) gives the same rows and ruptures bit for bit.
+    use demfat::case::Case;
+    use demfat::case::WithinCycle;
+    use demfat::drive::quasi_static::QuasiStaticSaved;
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
+    use demfat::laws::paris::DeltaK;
+    use demfat::model::Model;
+    use std::sync::atomic::AtomicBool;
+    let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
+    case.paris.as_mut().unwrap().delta_k = DeltaK::Elastic;
+    case.solver.substeps.mode = WithinCycle::Events;
+    case.stop.max_cycles = 35;
+    let model = Model::from_case(&case).unwrap();
+    let settings = demfat::runner::settings(&case, &model);
+    let stepper = || demfat::runner::quasi_static_stepper(&case, &model).unwrap();
+    let stop = AtomicBool::new(false);
+    let mut saved: Vec<Checkpoint<QuasiStaticSaved>> = Vec::new();
+    let mut sink = |cp: &Checkpoint<QuasiStaticSaved>| {
+        saved.push(cp.clone());
+        Ok(())
+    };
+    let checkpoints = Checkpoints {
+        every: 1,
+        interval: std::time::Duration::ZERO,
+        sink: &mut sink,
+    };
+    let full = run(
+        &model,
+        &mut stepper(),
+        &settings,
+        &mut [],
+        &stop,
+        Some(checkpoints),
+        None,
+    )
+    .unwrap();
+    assert!(full.ruptures.len() >= 4, "{} ruptures", full.ruptures.len());
+    // Checkpoints between ruptures, so that the resumed run meets tips of a
+    // crack it has not solved.
+    let cycles: Vec<u64> = full.ruptures.iter().map(|r| r.cycle + 1).collect();
+    let between: Vec<_> = saved
+        .into_iter()
+        .filter(|cp| cycles.contains(&cp.cycle))
+        .take(3)
+        .collect();
+    assert_eq!(between.len(), 3);
+    for cp in between {
+        let at = cp.cycle;
+        let resumed = run(
+            &model,
+            &mut stepper(),
+            &settings,
+            &mut [],
+            &stop,
+            None,
+            Some(cp),
+        )
+        .unwrap();
+        assert_eq!(resumed.history, full.history, "resumed at {at}");
+        assert_eq!(resumed.ruptures, full.ruptures, "resumed at {at}");
+    }
+}

@@ -81,7 +81,10 @@ fn with_events_the_crack_follows_paris_on_its_row() {
     // Tada's K, every rupture within a row spacing of the crack's gap (one
     // sample; `demfat validate --full` averages several at d = 2, 1 and
     // 0.5 mm).
-    assert_gates_pass(&validate::events_convergence(&[(0.002, 1)]));
+    assert_gates_pass(&validate::convergence_in_d(
+        validate::Scheme::EVENTS,
+        &[(0.002, 1)],
+    ));
 }
 
 #[test]
@@ -91,6 +94,19 @@ fn resolved_the_crack_follows_its_own_paris_law() {
     // lattice's own ΔK (one sample at substep tolerance 0.01; `demfat
     // validate` averages two, `--full` three at each of three tolerances).
     assert_gates_pass(&validate::resolved_own_paris(0.002, &[(0.01, 1)]));
+}
+
+#[test]
+fn resolved_with_the_elastic_delta_k_the_crack_follows_paris_on_its_row() {
+    // `paris.delta_k = "elastic"` (ΔK and the tips from the elastic release
+    // of the crack as it stands) with the damage resolved at substep
+    // tolerance 0.02: a0 = 10 mm to 20 mm at d = 2 mm within 10 % of Paris
+    // with Tada's K, every rupture within a row spacing of the crack's gap
+    // (one sample; `demfat validate --full` shows the convergence in d).
+    assert_gates_pass(&validate::convergence_in_d(
+        validate::Scheme::resolved_elastic(0.02),
+        &[(0.002, 1)],
+    ));
 }
 
 #[test]

@@ -19,12 +19,11 @@ use crate::drive::stepper::{Advance, CycleEvents, Events, Resolved, StepRequest,
 use crate::fracture::fragments::connectivity;
 use crate::fracture::growth::{Growth, GrowthCheckpoint, Rupture};
 use crate::fracture::release::ElasticRelease;
-use crate::lattice::ids::{ContactId, ParticleId};
+use crate::lattice::ids::ParticleId;
 use crate::model::boundary::DofMap;
 use crate::model::schedule::Schedule;
 use crate::model::state::DamageState;
 use crate::model::Model;
-use crate::solver::quasi_static::SolveError;
 
 /// What the loop needs besides the stepper: when to stop and which cycles
 /// it must land on.
@@ -454,15 +453,15 @@ fn resolve_events(
         ),
         _ => (at, None),
     };
-    if let Some(release) = release {
-        growth.released = (0..state.y.len())
-            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
-            .map(ContactId::from_usize)
-            .filter(|&c| Growth::is_tip(model, state, rate_d, c))
-            .map(|c| Ok((c.idx(), release.energy(model, state, c)?)))
-            .collect::<Result<_, SolveError>>()?;
-    }
-    let resolution = growth.resolve(model, state, cycle, at, load, rate_d);
+    let tips = match release {
+        Some(release) => {
+            let (tips, energies) = release.tips(model, state, rate_d)?;
+            growth.released = energies;
+            tips
+        }
+        None => Growth::tips_by_rate(model, state, rate_d),
+    };
+    let resolution = growth.resolve(model, state, cycle, at, load, &tips);
     for r in &resolution.ruptures {
         for o in observers.iter_mut() {
             o.rupture(r)?;

@@ -264,8 +264,16 @@ impl Growth {
             .all(|k| rate_d[k.idx()] <= rate_d[c.idx()])
     }
 
-    /// Resolves every intact contact at D = 1 (SPEC §5): tips that pass the
-    /// Paris criterion break, all others are reset. `cycle` labels the
+    /// The intact contacts of `state` at D = 1 that are tips by the damage
+    /// rates `rate_d` ([`Self::is_tip`]).
+    pub fn tips_by_rate(model: &Model, state: &DamageState, rate_d: &[f64]) -> Vec<ContactId> {
+        failed_intact(state)
+            .filter(|&c| Self::is_tip(model, state, rate_d, c))
+            .collect()
+    }
+
+    /// Resolves every intact contact at D = 1 (SPEC §5): those of `tips`
+    /// that pass the Paris criterion break, all others are reset. `cycle` labels the
     /// ruptures; `at` is the time from which N_c is counted: cycles
     /// (fractional inside a cycle) at constant amplitude, the Paris clock
     /// of a load history (`Schedule::paris_clock`: reference cycles), whose
@@ -279,17 +287,11 @@ impl Growth {
         cycle: u64,
         at: f64,
         load: Option<Load>,
-        rate_d: &[f64],
+        tips: &[ContactId],
     ) -> Resolution {
         let l = &model.lattice;
-        let at_one: Vec<ContactId> = (0..state.damage.len())
-            .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
-            .map(ContactId::from_usize)
-            .collect();
-        let tips: Vec<bool> = at_one
-            .iter()
-            .map(|&c| Self::is_tip(model, state, rate_d, c))
-            .collect();
+        let at_one: Vec<ContactId> = failed_intact(state).collect();
+        let tips: Vec<bool> = at_one.iter().map(|c| tips.contains(c)).collect();
         let mut out = Resolution::default();
         let mut broke = Vec::new();
         let mut waiting = Vec::new();
@@ -367,6 +369,13 @@ impl Growth {
             .collect();
         out
     }
+}
+
+/// The intact contacts of `state` at D = 1, in order.
+pub fn failed_intact(state: &DamageState) -> impl Iterator<Item = ContactId> + '_ {
+    (0..state.damage.len())
+        .filter(|&c| !state.broken[c] && state.damage[c] >= 1.0)
+        .map(ContactId::from_usize)
 }
 
 #[cfg(test)]
@@ -495,7 +504,8 @@ mod tests {
             g.energy[tip.idx()] = energy;
             let mut s = state.clone();
             s.set_y(&model.l2r, tip.idx(), model.l2r.y_at_failure());
-            let res = g.resolve(&model, &mut s, cycle, cycle as f64, None, &rate);
+            let tips = Growth::tips_by_rate(&model, &s, &rate);
+            let res = g.resolve(&model, &mut s, cycle, cycle as f64, None, &tips);
             assert_eq!(s.broken[tip.idx()], breaks, "cycle {cycle}");
             if breaks {
                 assert_eq!(res.ruptures.len(), 1);

@@ -27,6 +27,7 @@
 //! the crack's own solve is kept until a contact breaks.
 
 use crate::drive::quasi_static::GROUND_SPRING;
+use crate::fracture::growth::{failed_intact, Growth};
 use crate::lattice::ids::ContactId;
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
@@ -87,6 +88,44 @@ impl ElasticRelease {
             (0.5 * (before.normal[k] * removed.dn[k] + before.shear[k] * removed.dt[k])).max(0.0);
         self.released.push((k, e));
         Ok(e)
+    }
+
+    /// The intact contacts of `state` at D = 1 that are tips, and the
+    /// elastic release (J) of each. A tip releases the most among the
+    /// intact contacts within 2d of it that share a particle with a broken
+    /// contact (the largest energy release rate picks the crack's path, as
+    /// the largest dD/dN does by default). A contact with no broken
+    /// neighbour is a tip only where cracks nucleate, by the damage rates
+    /// `rate_d` ([`Growth::is_tip`]).
+    pub fn tips(
+        &mut self,
+        model: &Model,
+        state: &DamageState,
+        rate_d: &[f64],
+    ) -> Result<(Vec<ContactId>, Vec<(usize, f64)>), SolveError> {
+        let l = &model.lattice;
+        let beside_crack = |k: ContactId| l.neighbours(k).any(|n| state.broken[n.idx()]);
+        let failed: Vec<ContactId> = failed_intact(state).collect();
+        let (mut tips, mut energies) = (Vec::new(), Vec::new());
+        for c in failed {
+            let tip = if beside_crack(c) {
+                let own = self.energy(model, state, c)?;
+                let mut largest = true;
+                for k in l.contacts_within(c, 2.0 * l.diameter) {
+                    if k != c && !state.broken[k.idx()] && beside_crack(k) {
+                        largest &= self.energy(model, state, k)? <= own;
+                    }
+                }
+                largest
+            } else {
+                Growth::is_tip(model, state, rate_d, c)
+            };
+            if tip {
+                tips.push(c);
+                energies.push((c.idx(), self.energy(model, state, c)?));
+            }
+        }
+        Ok((tips, energies))
     }
 
     /// The contact field of `state` solved at the reference peak; when the

@@ -20,7 +20,7 @@ mod sub_cycle;
 mod uncracked;
 
 pub use crack::{crack_growth, fig18_stiffness, kcal, load_spread};
-pub use sub_cycle::{events_convergence, own_paris, resolved_own_paris};
+pub use sub_cycle::{convergence_in_d, own_paris, resolved_own_paris, Scheme};
 pub use uncracked::{
     curve_difference, jump_against_cycles, lattice_counts, ratio_life, strain_life, stress_life,
 };
@@ -311,11 +311,14 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
         Box::new(move || kcal(if full { &[0.002, 0.001] } else { &[0.002] })),
         Box::new(|| crack_growth(0.010, 0.002, 0.0205)),
         Box::new(move || {
-            events_convergence(if full {
-                &[(0.002, 7), (0.001, 4), (0.0005, 1)]
-            } else {
-                &[(0.002, 3)]
-            })
+            convergence_in_d(
+                Scheme::EVENTS,
+                if full {
+                    &[(0.002, 7), (0.001, 4), (0.0005, 1)]
+                } else {
+                    &[(0.002, 3)]
+                },
+            )
         }),
         Box::new(move || {
             resolved_own_paris(

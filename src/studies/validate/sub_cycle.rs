@@ -18,16 +18,72 @@
 
 use super::crack::{cycles_to_crack, growth_plate, row_offsets};
 use super::{mm, paris_of, references, simulate, Check};
+use crate::case::Case;
 use crate::drive::within_cycle::WithinCycle;
 use crate::fracture::growth::{advance_length, Rupture};
+use crate::laws::paris::DeltaK;
 
-/// The mean cycles from a0 = 10 mm to a = 20 mm with events at each `(d,
-/// runs)`, against Paris with Tada's K within 10 % (gated); every rupture
-/// within one row spacing of the crack's gap (gated); and, with three d or
-/// more, the change of the mean between the two finest smaller than the
-/// change before (gated); each tip's cycles against Paris with the
-/// lattice's own ΔK ([`own_paris`], info).
-pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
+/// How a convergence study integrates the cycles and where its ΔK comes
+/// from.
+#[derive(Copy, Clone, Debug)]
+pub struct Scheme {
+    /// Within the cycle: events or resolved.
+    pub mode: WithinCycle,
+    /// The substep tolerance (None: the case's, the jump's damage
+    /// tolerance).
+    pub tolerance: Option<f64>,
+    /// `paris.delta_k`.
+    pub delta_k: DeltaK,
+}
+
+impl Scheme {
+    /// Events, ΔK from the damage path (the defaults).
+    pub const EVENTS: Self = Self {
+        mode: WithinCycle::Events,
+        tolerance: None,
+        delta_k: DeltaK::DamagePath,
+    };
+
+    /// Resolved at `tolerance`, ΔK from the elastic release.
+    pub fn resolved_elastic(tolerance: f64) -> Self {
+        Self {
+            mode: WithinCycle::Resolved,
+            tolerance: Some(tolerance),
+            delta_k: DeltaK::Elastic,
+        }
+    }
+
+    fn label(&self) -> String {
+        let dk = match self.delta_k {
+            DeltaK::DamagePath => "",
+            DeltaK::Elastic => ", elastic ΔK",
+        };
+        match (self.mode, self.tolerance) {
+            (WithinCycle::Resolved, Some(t)) => format!("resolved (tolerance {t}){dk}"),
+            (WithinCycle::Resolved, None) => format!("resolved{dk}"),
+            (WithinCycle::Events, _) => format!("with events{dk}"),
+            (WithinCycle::Held, _) => format!("held{dk}"),
+        }
+    }
+
+    fn apply(&self, case: &mut Case) {
+        case.solver.substeps.mode = self.mode;
+        if let Some(t) = self.tolerance {
+            case.solver.substeps.tolerance = t;
+        }
+        if let Some(p) = case.paris.as_mut() {
+            p.delta_k = self.delta_k;
+        }
+    }
+}
+
+/// The mean cycles from a0 = 10 mm to a = 20 mm with `scheme` at each
+/// `(d, runs)`, against Paris with Tada's K within 10 % (gated); every
+/// rupture within one row spacing of the crack's gap (gated); and, with
+/// three d or more, the change of the mean between the two finest smaller
+/// than the change before (gated); each tip's cycles against Paris with
+/// the ΔK of its ruptures ([`own_paris`], info).
+pub fn convergence_in_d(scheme: Scheme, runs: &[(f64, usize)]) -> Vec<Check> {
     let (a0, target) = (0.010, 0.020);
     let r = references().crack_growth;
     let mut checks = Vec::new();
@@ -41,7 +97,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         for k in 0..n {
             let mut case = growth_plate(a0, d, target);
             case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
-            case.solver.substeps.mode = WithinCycle::Events;
+            scheme.apply(&mut case);
             let result = simulate(&case);
             for rows in row_offsets(&case, &result.ruptures) {
                 worst_row = worst_row.max(rows);
@@ -59,7 +115,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             .map(|c| format!("{c}"))
             .collect::<Vec<_>>()
             .join(", ");
-        let label = format!("crack growth with events, a0 = 10 mm, d = {}", mm(d));
+        let label = format!("crack growth {}, a0 = 10 mm, d = {}", scheme.label(), mm(d));
         checks.push(Check::relative(
             format!("{label}: mean cycles to a = 20 mm over {n} runs (Paris with Tada's K)"),
             mean,
@@ -75,7 +131,7 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
             format!("{off_gap} ruptures off the gap in {n} runs"),
         ));
         checks.push(Check::info(
-            format!("{label}: each tip's cycles to 20 mm against Paris with the lattice's ΔK"),
+            format!("{label}: each tip's cycles to 20 mm against Paris with its ruptures' ΔK"),
             tips.0,
             tips.1,
             format!("{:.3} x; Paris with Tada's K: {paris:.1}", tips.0 / tips.1),
@@ -92,8 +148,10 @@ pub fn events_convergence(runs: &[(f64, usize)]) -> Vec<Check> {
         let last = (means[k - 1].1 - means[k - 2].1).abs();
         let before = (means[k - 2].1 - means[k - 3].1).abs();
         checks.push(Check::at_most(
-            "crack growth with events: change of the mean between the two finest d over the change before"
-                .to_string(),
+            format!(
+                "crack growth {}: change of the mean between the two finest d over the change before",
+                scheme.label()
+            ),
             last / before,
             1.0,
             "≤ 1".to_string(),
