@@ -455,9 +455,9 @@ fn resolve_events(
     };
     let tips = match release {
         Some(release) => {
-            let (tips, energies) = release.tips(model, state, rate_d)?;
-            growth.released = energies;
-            tips
+            let tips = release.tips(model, state, rate_d)?;
+            growth.released = tips.released;
+            tips.contacts
         }
         None => Growth::tips_by_rate(model, state, rate_d),
     };

@@ -35,6 +35,15 @@ use crate::model::state::DamageState;
 use crate::model::Model;
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
 
+/// The tips among the contacts at D = 1 ([`ElasticRelease::tips`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tips {
+    /// The tips.
+    pub contacts: Vec<ContactId>,
+    /// Each tip's elastic release, J.
+    pub released: Vec<(usize, f64)>,
+}
+
 /// The elastic lattice of the crack as it stands, and its peak solve.
 pub struct ElasticRelease {
     solver: QuasiStatic,
@@ -102,11 +111,11 @@ impl ElasticRelease {
         model: &Model,
         state: &DamageState,
         rate_d: &[f64],
-    ) -> Result<(Vec<ContactId>, Vec<(usize, f64)>), SolveError> {
+    ) -> Result<Tips, SolveError> {
         let l = &model.lattice;
         let beside_crack = |k: ContactId| l.neighbours(k).any(|n| state.broken[n.idx()]);
         let failed: Vec<ContactId> = failed_intact(state).collect();
-        let (mut tips, mut energies) = (Vec::new(), Vec::new());
+        let mut tips = Tips::default();
         for c in failed {
             let tip = if beside_crack(c) {
                 let own = self.energy(model, state, c)?;
@@ -121,11 +130,11 @@ impl ElasticRelease {
                 Growth::is_tip(model, state, rate_d, c)
             };
             if tip {
-                tips.push(c);
-                energies.push((c.idx(), self.energy(model, state, c)?));
+                tips.contacts.push(c);
+                tips.released.push((c.idx(), self.energy(model, state, c)?));
             }
         }
-        Ok((tips, energies))
+        Ok(tips)
     }
 
     /// The contact field of `state` solved at the reference peak; when the
