@@ -207,5 +207,29 @@ mod tests {
         assert_eq!(release.energy(&model, &damaged, tip).unwrap(), e);
         let mut fresh = ElasticRelease::new(&model, model.dofs(&case)).unwrap();
         assert_eq!(fresh.energy(&model, &damaged, tip).unwrap(), e);
+
+        // Every intact neighbour of the crack within 2d of the tip at D = 1
+        // with it: the contact ahead on the crack's line releases the most
+        // and is the only tip; without it, none of them is one.
+        let near: Vec<ContactId> = l
+            .contacts_within(tip, 2.0 * l.diameter)
+            .into_iter()
+            .filter(|&k| k != tip && l.neighbours(k).any(|n| state.broken[n.idx()]))
+            .collect();
+        assert!(near.len() >= 4, "{} neighbours", near.len());
+        let rates = vec![0.0; l.contacts.len()];
+        let mut failed = state.clone();
+        for &k in near.iter().chain([&tip]) {
+            failed.set_y(&model.l2r, k.idx(), model.l2r.y_at_failure());
+        }
+        let tips = release.tips(&model, &failed, &rates).unwrap();
+        assert_eq!(tips.contacts, vec![tip]);
+        assert_eq!(tips.released, vec![(tip.idx(), e)]);
+        failed.set_y(&model.l2r, tip.idx(), 0.0);
+        assert!(release
+            .tips(&model, &failed, &rates)
+            .unwrap()
+            .contacts
+            .is_empty());
     }
 }
