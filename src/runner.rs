@@ -473,6 +473,8 @@ fn write_summary(
         "time_in_solve_s": t.solve.as_secs_f64(),
         "factorisations": solver.factorisations,
         "cg_iterations": solver.iterations,
+        "elastic_release_solves": result.release_solves,
+        "time_in_elastic_release_s": result.release_time.as_secs_f64(),
         "time_in_cg_iterations_s": t.iterations.as_secs_f64(),
         "history_columns": columns,
     });

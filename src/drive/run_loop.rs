@@ -77,6 +77,9 @@ pub struct Checkpoint<S> {
     pub observers: Vec<ObserverState>,
     /// The stepper's part.
     pub stepper: S,
+    /// Solves of the elastic lattice so far (`paris.delta_k = "elastic"`).
+    #[serde(default)]
+    pub release_solves: u64,
 }
 
 /// Where and how often the loop writes checkpoints.
@@ -111,6 +114,11 @@ pub struct RunResult {
     /// The first cycle whose solve met a mechanism and added the ground
     /// springs of [`crate::drive::quasi_static::GROUND_SPRING`] (None: never).
     pub grounded_at: Option<u64>,
+    /// Solves of the elastic lattice that gives ΔK (`paris.delta_k =
+    /// "elastic"`; each a factorisation), and their time.
+    pub release_solves: u64,
+    /// The time of those solves.
+    pub release_time: Duration,
 }
 
 impl RunResult {
@@ -171,6 +179,9 @@ pub fn run<S: Stepper>(
             _ => None,
         };
         (cycle, step, resets) = (cp.cycle, cp.step, cp.resets);
+        if let Some(r) = release.as_mut() {
+            r.count_from(cp.release_solves);
+        }
         (unstable, fragment_particles, grounded_at) =
             (cp.unstable, cp.fragment_particles, cp.grounded_at);
         history = cp.history;
@@ -203,6 +214,7 @@ pub fn run<S: Stepper>(
             ruptures: ruptures.clone(),
             observers,
             stepper: stepper.save(&peak),
+            release_solves: release.as_ref().map_or(0, ElasticRelease::solves),
         };
         if checkpoints.is_some() && S::INTERRUPTIBLE {
             at_row = Some(snapshot(history.clone(), saved.clone()));
@@ -351,6 +363,10 @@ pub fn run<S: Stepper>(
         ruptures,
         fragment_particles,
         grounded_at,
+        release_solves: release.as_ref().map_or(0, ElasticRelease::solves),
+        release_time: release
+            .as_ref()
+            .map_or(Duration::ZERO, ElasticRelease::time),
     })
 }
 

@@ -67,6 +67,23 @@ impl ElasticRelease {
         })
     }
 
+    /// Solves so far.
+    pub fn solves(&self) -> u64 {
+        self.solver.solves
+    }
+
+    /// Counts the solves from `solves` (a resumed run's).
+    pub fn count_from(&mut self, solves: u64) {
+        self.solver.solves = solves;
+    }
+
+    /// The time of those solves since the run started or resumed
+    /// (assembly, factorisation, solve).
+    pub fn time(&self) -> std::time::Duration {
+        let t = &self.solver.timings;
+        t.assembly + t.factorisation + t.solve
+    }
+
     /// The potential energy (J) that removing contact `c` from the
     /// undamaged lattice with `state`'s broken contacts releases at the
     /// reference peak load.

@@ -330,6 +330,16 @@ pub fn run_suite(full: bool, out: &mut dyn std::io::Write) -> Vec<Check> {
                 },
             )
         }),
+        Box::new(move || {
+            convergence_in_d(
+                Scheme::resolved_elastic(0.02),
+                if full {
+                    &[(0.002, 3), (0.001, 1)]
+                } else {
+                    &[(0.002, 2)]
+                },
+            )
+        }),
         Box::new(|| fig18_stiffness(&[0.0, 0.002])),
         Box::new(move || {
             specimens::four_point_elastic(if full { &[29, 58, 116] } else { &[29, 58] })
