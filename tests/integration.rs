@@ -534,10 +534,9 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
     // differ).
     use demfat::case::{Case, Factorisation};
     use demfat::drive::quasi_static::{QuasiStaticSaved, QuasiStaticStepper};
-    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
+    use demfat::drive::run_loop::Checkpoint;
     use demfat::model::Model;
     use demfat::solver::quasi_static::{QuasiStatic, Reuse};
-    use std::sync::atomic::AtomicBool;
     for (mode, reuse) in [
         (Factorisation::Reuse, Reuse::default()),
         (Factorisation::Update, Reuse::updates()),
@@ -552,28 +551,8 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
             s.set_reuse(Some(reuse));
             QuasiStaticStepper::new(s, case.solver.jump)
         };
-        let stop = AtomicBool::new(false);
-        let mut saved: Vec<Checkpoint<QuasiStaticSaved>> = Vec::new();
-        let mut sink = |cp: &Checkpoint<QuasiStaticSaved>| {
-            saved.push(cp.clone());
-            Ok(())
-        };
-        let checkpoints = Checkpoints {
-            every: 1,
-            interval: std::time::Duration::ZERO,
-            sink: &mut sink,
-        };
         let mut first = solver();
-        let full = run(
-            &model,
-            &mut first,
-            &settings,
-            &mut [],
-            &stop,
-            Some(checkpoints),
-            None,
-        )
-        .unwrap();
+        let (full, saved) = run_saving_every_cycle(&model, &settings, &mut first);
         assert!(
             first.solver.factorisations < first.solver.solves,
             "{mode:?}"
@@ -597,22 +576,79 @@ fn a_resumed_run_repeats_the_solves_of_an_older_factorisation() {
             "{mode:?}: {} checkpoints",
             iterated.len()
         );
-        for k in [0, iterated.len() / 2, iterated.len() - 1] {
-            let cp = iterated[k].clone();
-            let at = cp.cycle;
-            let resumed = run(
-                &model,
-                &mut solver(),
-                &settings,
-                &mut [],
-                &stop,
-                None,
-                Some(cp),
-            )
-            .unwrap();
-            assert_eq!(resumed.history, full.history, "{mode:?} resumed at {at}");
-            assert_eq!(resumed.ruptures, full.ruptures, "{mode:?} resumed at {at}");
-        }
+        let picked = [0, iterated.len() / 2, iterated.len() - 1].map(|k| iterated[k].clone());
+        assert_resumes_as(
+            &model,
+            &settings,
+            solver,
+            &full,
+            picked,
+            &format!("{mode:?}"),
+        );
+    }
+}
+
+/// Runs `model` with `stepper`, keeping a checkpoint of every cycle.
+fn run_saving_every_cycle(
+    model: &demfat::Model,
+    settings: &demfat::drive::run_loop::RunSettings,
+    stepper: &mut demfat::drive::quasi_static::QuasiStaticStepper,
+) -> (
+    demfat::RunResult,
+    Vec<demfat::drive::run_loop::Checkpoint<demfat::drive::quasi_static::QuasiStaticSaved>>,
+) {
+    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let mut saved = Vec::new();
+    let mut sink = |cp: &Checkpoint<_>| {
+        saved.push(cp.clone());
+        Ok(())
+    };
+    let checkpoints = Checkpoints {
+        every: 1,
+        interval: std::time::Duration::ZERO,
+        sink: &mut sink,
+    };
+    let full = run(
+        model,
+        stepper,
+        settings,
+        &mut [],
+        &stop,
+        Some(checkpoints),
+        None,
+    )
+    .unwrap();
+    (full, saved)
+}
+
+/// Resumes `model` with a fresh `stepper()` from each of `checkpoints` and
+/// checks its rows and ruptures against the uninterrupted run `full`.
+fn assert_resumes_as(
+    model: &demfat::Model,
+    settings: &demfat::drive::run_loop::RunSettings,
+    stepper: impl Fn() -> demfat::drive::quasi_static::QuasiStaticStepper,
+    full: &demfat::RunResult,
+    checkpoints: impl IntoIterator<
+        Item = demfat::drive::run_loop::Checkpoint<demfat::drive::quasi_static::QuasiStaticSaved>,
+    >,
+    label: &str,
+) {
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    for cp in checkpoints {
+        let at = cp.cycle;
+        let resumed = demfat::drive::run_loop::run(
+            model,
+            &mut stepper(),
+            settings,
+            &mut [],
+            &stop,
+            None,
+            Some(cp),
+        )
+        .unwrap();
+        assert_eq!(resumed.history, full.history, "{label} resumed at {at}");
+        assert_eq!(resumed.ruptures, full.ruptures, "{label} resumed at {at}");
     }
 }
 
@@ -702,11 +738,8 @@ fn a_resumed_run_with_the_elastic_delta_k_repeats_its_ruptures() {
     // empty) gives the same rows and ruptures bit for bit.
     use demfat::case::Case;
     use demfat::case::WithinCycle;
-    use demfat::drive::quasi_static::QuasiStaticSaved;
-    use demfat::drive::run_loop::{run, Checkpoint, Checkpoints};
     use demfat::laws::paris::DeltaK;
     use demfat::model::Model;
-    use std::sync::atomic::AtomicBool;
     let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
     case.paris.as_mut().unwrap().delta_k = DeltaK::Elastic;
     case.solver.substeps.mode = WithinCycle::Events;
@@ -714,27 +747,7 @@ fn a_resumed_run_with_the_elastic_delta_k_repeats_its_ruptures() {
     let model = Model::from_case(&case).unwrap();
     let settings = demfat::runner::settings(&case, &model);
     let stepper = || demfat::runner::quasi_static_stepper(&case, &model).unwrap();
-    let stop = AtomicBool::new(false);
-    let mut saved: Vec<Checkpoint<QuasiStaticSaved>> = Vec::new();
-    let mut sink = |cp: &Checkpoint<QuasiStaticSaved>| {
-        saved.push(cp.clone());
-        Ok(())
-    };
-    let checkpoints = Checkpoints {
-        every: 1,
-        interval: std::time::Duration::ZERO,
-        sink: &mut sink,
-    };
-    let full = run(
-        &model,
-        &mut stepper(),
-        &settings,
-        &mut [],
-        &stop,
-        Some(checkpoints),
-        None,
-    )
-    .unwrap();
+    let (full, saved) = run_saving_every_cycle(&model, &settings, &mut stepper());
     assert!(full.ruptures.len() >= 4, "{} ruptures", full.ruptures.len());
     // Checkpoints between ruptures, so that the resumed run meets tips of a
     // crack it has not solved.
@@ -745,19 +758,5 @@ fn a_resumed_run_with_the_elastic_delta_k_repeats_its_ruptures() {
         .take(3)
         .collect();
     assert_eq!(between.len(), 3);
-    for cp in between {
-        let at = cp.cycle;
-        let resumed = run(
-            &model,
-            &mut stepper(),
-            &settings,
-            &mut [],
-            &stop,
-            None,
-            Some(cp),
-        )
-        .unwrap();
-        assert_eq!(resumed.history, full.history, "resumed at {at}");
-        assert_eq!(resumed.ruptures, full.ruptures, "resumed at {at}");
-    }
+    assert_resumes_as(&model, &settings, stepper, &full, between, "elastic");
 }

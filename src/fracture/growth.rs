@@ -381,7 +381,7 @@ pub fn failed_intact(state: &DamageState) -> impl Iterator<Item = ContactId> + '
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
+    use crate::studies::fixtures::{centre_cracked_plate, next_right_contact, ARTICLE_PARIS};
     use approx::assert_relative_eq;
 
     const PARIS: Paris = ARTICLE_PARIS;
@@ -475,12 +475,7 @@ mod tests {
         let model = Model::from_case(&case).unwrap();
         let l = &model.lattice;
         let state = model.initial_state();
-        let tip = (0..l.contacts.len())
-            .map(ContactId::from_usize)
-            .filter(|&c| model.crack.crosses(l, c) && !state.broken[c.idx()])
-            .filter(|&c| l.midpoint(c)[0] > model.crack.centre_x)
-            .min_by(|a, b| l.midpoint(*a)[0].total_cmp(&l.midpoint(*b)[0]))
-            .unwrap();
+        let tip = next_right_contact(&model, &state).unwrap();
         let mut rate = vec![0.01; l.contacts.len()];
         rate[tip.idx()] = 0.1;
         assert!(Growth::is_tip(&model, &state, &rate, tip));

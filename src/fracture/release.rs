@@ -179,7 +179,7 @@ impl ElasticRelease {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::studies::fixtures::{centre_cracked_plate, ARTICLE_PARIS};
+    use crate::studies::fixtures::{centre_cracked_plate, next_right_contact, ARTICLE_PARIS};
     use approx::assert_relative_eq;
 
     #[test]
@@ -193,13 +193,7 @@ mod tests {
         let model = Model::from_case(&case).unwrap();
         let l = &model.lattice;
         let state = model.initial_state();
-        let line = model.crack;
-        let tip = (0..l.contacts.len())
-            .map(ContactId::from_usize)
-            .filter(|&c| line.crosses(l, c) && !state.broken[c.idx()])
-            .filter(|&c| l.midpoint(c)[0] > line.centre_x)
-            .min_by(|&a, &b| l.midpoint(a)[0].total_cmp(&l.midpoint(b)[0]))
-            .unwrap();
+        let tip = next_right_contact(&model, &state).unwrap();
         let mut release = ElasticRelease::new(&model, model.dofs(&case)).unwrap();
         let e = release.energy(&model, &state, tip).unwrap();
 

@@ -6,6 +6,9 @@ use std::sync::atomic::AtomicBool;
 
 use crate::case::{Case, Paris};
 use crate::drive::run_loop::RunResult;
+use crate::lattice::ids::ContactId;
+use crate::model::state::DamageState;
+use crate::model::Model;
 use crate::runner::{run_case, Failure, RunOptions};
 
 /// The Paris law of the article's centre-cracked plate (§5.2):
@@ -17,6 +20,18 @@ pub const ARTICLE_PARIS: Paris = Paris {
     toughness: None,
     delta_k: crate::laws::paris::DeltaK::DamagePath,
 };
+
+/// The intact contact across the centre crack's line nearest to the right
+/// of its centre: the right tip's next contact.
+pub fn next_right_contact(model: &Model, state: &DamageState) -> Option<ContactId> {
+    let l = &model.lattice;
+    let line = model.crack;
+    (0..l.contacts.len())
+        .map(ContactId::from_usize)
+        .filter(|&c| line.crosses(l, c) && !state.broken[c.idx()])
+        .filter(|&c| l.midpoint(c)[0] > line.centre_x)
+        .min_by(|&a, &b| l.midpoint(a)[0].total_cmp(&l.midpoint(b)[0]))
+}
 
 /// Parses a case bundled into the binary (`cases/`); every bundled case is
 /// valid (the tests parse each one).
