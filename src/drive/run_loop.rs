@@ -115,7 +115,7 @@ pub struct RunResult {
     /// springs of [`crate::drive::quasi_static::GROUND_SPRING`] (None: never).
     pub grounded_at: Option<u64>,
     /// Solves of the elastic lattice that gives ΔK (`paris.delta_k =
-    /// "elastic"`; each a factorisation), and their time.
+    /// "elastic"`; each a factorisation).
     pub release_solves: u64,
     /// The time of those solves.
     pub release_time: Duration,

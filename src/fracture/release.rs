@@ -11,9 +11,8 @@
 //! Woodbury gives the forces before the removal from the openings after
 //! it, `F_0 = k Bᵀ K⁻¹ f = (k⁻¹ + C')⁻¹ δ_1`, `δ_1 = Bᵀ K'⁻¹ f`,
 //! `C' = Bᵀ K'⁻¹ B`; so `ΔΠ = ½ fᵀ (K'⁻¹ - K⁻¹) f = ½ δ_1ᵀ F_0`, which at
-//! constant force is the
-//! calibration's `F (u_after - u_before)/2`.) Then `ΔG = ΔΠ / (t da)` as
-//! for the damage path.
+//! constant force is the calibration's `F (u_after - u_before)/2`.) Then
+//! `ΔG = ΔΠ / (t da)` as for the damage path.
 //!
 //! This is the ΔK a crack-growth test computes from its load and crack
 //! length with the specimen's K-calibration: the damage around the tip does
