@@ -470,11 +470,7 @@ fn resolve_events(
         _ => (at, None),
     };
     let tips = match release {
-        Some(release) => {
-            let tips = release.tips(model, state, rate_d)?;
-            growth.released = tips.released;
-            tips.contacts
-        }
+        Some(release) => release.tips(model, state, rate_d)?,
         None => Growth::tips_by_rate(model, state, rate_d),
     };
     let resolution = growth.resolve(model, state, cycle, at, load, &tips);

@@ -143,8 +143,15 @@ pub struct Growth {
     /// (at D = 1 its pairs carry only their other contact's force).
     latest_pairs: Option<PairField>,
     earlier_pairs: Option<PairField>,
-    /// The elastic release (J) of tips at D = 1 ([`super::release`]):
-    /// their energy in place of the path's in the next [`Self::resolve`].
+}
+
+/// The tips among the contacts at D = 1, for [`Growth::resolve`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tips {
+    /// The tips.
+    pub contacts: Vec<ContactId>,
+    /// The energy (J) of tips whose ΔK comes from their elastic release
+    /// ([`super::release`]), in place of their energy paths.
     pub released: Vec<(usize, f64)>,
 }
 
@@ -186,7 +193,6 @@ impl Growth {
             restart: cp.restart,
             latest_pairs: Some(pairs.clone()),
             earlier_pairs: cp.earlier_pairs,
-            released: Vec::new(),
         }
     }
 
@@ -200,7 +206,6 @@ impl Growth {
             restart: vec![false; contacts],
             latest_pairs: None,
             earlier_pairs: None,
-            released: Vec::new(),
         }
     }
 
@@ -266,10 +271,14 @@ impl Growth {
 
     /// The intact contacts of `state` at D = 1 that are tips by the damage
     /// rates `rate_d` ([`Self::is_tip`]).
-    pub fn tips_by_rate(model: &Model, state: &DamageState, rate_d: &[f64]) -> Vec<ContactId> {
-        failed_intact(state)
-            .filter(|&c| Self::is_tip(model, state, rate_d, c))
-            .collect()
+    /// Their ΔK comes from their energy paths.
+    pub fn tips_by_rate(model: &Model, state: &DamageState, rate_d: &[f64]) -> Tips {
+        Tips {
+            contacts: failed_intact(state)
+                .filter(|&c| Self::is_tip(model, state, rate_d, c))
+                .collect(),
+            released: Vec::new(),
+        }
     }
 
     /// Resolves every intact contact at D = 1 (SPEC §5): those of `tips`
@@ -287,11 +296,12 @@ impl Growth {
         cycle: u64,
         at: f64,
         load: Option<Load>,
-        tips: &[ContactId],
+        tips: &Tips,
     ) -> Resolution {
         let l = &model.lattice;
         let at_one: Vec<ContactId> = failed_intact(state).collect();
-        let tips: Vec<bool> = at_one.iter().map(|c| tips.contains(c)).collect();
+        let released = &tips.released;
+        let tips: Vec<bool> = at_one.iter().map(|c| tips.contacts.contains(c)).collect();
         let mut out = Resolution::default();
         let mut broke = Vec::new();
         let mut waiting = Vec::new();
@@ -307,8 +317,7 @@ impl Growth {
                     .max(1e-6);
                 let da = advance_length(l.diameter, cos_psi);
                 // At the reference load, then for the running one.
-                let energy = self
-                    .released
+                let energy = released
                     .iter()
                     .find(|(r, _)| *r == k)
                     .map_or(self.energy[k], |&(_, e)| e);
@@ -352,7 +361,6 @@ impl Growth {
             .into_iter()
             .map(|(k, cycles)| (k, self.since[k] + cycles, cycles))
             .collect();
-        self.released.clear();
         let crack_length = model.crack_length(state);
         out.ruptures = broke
             .into_iter()

@@ -26,22 +26,13 @@
 //! the crack's own solve is kept until a contact breaks.
 
 use crate::drive::quasi_static::GROUND_SPRING;
-use crate::fracture::growth::{failed_intact, Growth};
+use crate::fracture::growth::{failed_intact, Growth, Tips};
 use crate::lattice::ids::ContactId;
 use crate::laws::contact::ContactField;
 use crate::model::boundary::DofMap;
 use crate::model::state::DamageState;
 use crate::model::Model;
 use crate::solver::quasi_static::{QuasiStatic, SolveError};
-
-/// The tips among the contacts at D = 1 ([`ElasticRelease::tips`]).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Tips {
-    /// The tips.
-    pub contacts: Vec<ContactId>,
-    /// Each tip's elastic release, J.
-    pub released: Vec<(usize, f64)>,
-}
 
 /// The elastic lattice of the crack as it stands, and its peak solve.
 pub struct ElasticRelease {
