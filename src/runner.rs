@@ -152,10 +152,7 @@ pub fn settings(case: &Case, model: &Model) -> RunSettings {
             l
         },
         schedule: case.loading.schedule.clone(),
-        elastic_release: model
-            .paris
-            .filter(|p| p.delta_k == DeltaK::Elastic)
-            .map(|_| model.dofs(case)),
+        elastic_release: (case.delta_k() == Some(DeltaK::Elastic)).then(|| model.dofs(case)),
     }
 }
 
@@ -441,9 +438,14 @@ fn write_summary(
         .map(|(n, u)| (n, json!(u)))
         .collect();
     let t = solver.timings;
+    // The case as it ran: `paris.delta_k` the one its scheme gave it.
+    let mut ran = case.clone();
+    if let Some(p) = ran.paris.as_mut() {
+        p.delta_k = case.delta_k();
+    }
     let summary = json!({
         "units": "SI (m, Pa, N, s)",
-        "case": case,
+        "case": ran,
         "lattice": {
             "rows": model.lattice.rows(),
             "particles": model.lattice.particles.len(),

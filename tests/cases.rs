@@ -72,3 +72,46 @@ fn missing_file_is_a_clean_error() {
     );
     assert_eq!(stderr.lines().count(), 1);
 }
+
+#[test]
+fn the_delta_k_follows_the_within_cycle_scheme_unless_set() {
+    // Without `paris.delta_k`, a quasi-static run resolved within the cycle
+    // takes the elastic release; held, events or explicit, the damage path.
+    // A key given is kept whatever the scheme.
+    use demfat::case::Case;
+    use demfat::laws::paris::DeltaK;
+    let base = std::fs::read_to_string("cases/centre_crack_a0_10mm.toml").unwrap();
+    let with = |solver: &str, paris: &str| {
+        let text = base
+            .replace("jump = true", &format!("jump = true\n{solver}"))
+            .replace("m = 1.03", &format!("m = 1.03\n{paris}"));
+        Case::from_toml(&text).unwrap().delta_k()
+    };
+    assert_eq!(with("", ""), Some(DeltaK::DamagePath));
+    assert_eq!(
+        with("within_cycle = \"held\"", ""),
+        Some(DeltaK::DamagePath)
+    );
+    assert_eq!(
+        with("within_cycle = \"events\"", ""),
+        Some(DeltaK::DamagePath)
+    );
+    assert_eq!(
+        with("within_cycle = \"resolved\"", ""),
+        Some(DeltaK::Elastic)
+    );
+    assert_eq!(
+        with("within_cycle = \"resolved\"", "delta_k = \"damage_path\""),
+        Some(DeltaK::DamagePath)
+    );
+    assert_eq!(with("", "delta_k = \"elastic\""), Some(DeltaK::Elastic));
+    let explicit = std::fs::read_to_string("cases/explicit_cracked_plate.toml").unwrap();
+    let resolved = Case::from_toml(&explicit.replace(
+        "kind = \"explicit\"",
+        "kind = \"explicit\"\nwithin_cycle = \"resolved\"",
+    ))
+    .unwrap();
+    assert_eq!(resolved.delta_k(), Some(DeltaK::DamagePath));
+    let uncracked = std::fs::read_to_string("cases/uncracked_plate.toml").unwrap();
+    assert_eq!(Case::from_toml(&uncracked).unwrap().delta_k(), None);
+}

@@ -637,11 +637,16 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `explicit` as a quasi-static case: the same, without its dashpots.
+/// `explicit` as a quasi-static case: the same, without its dashpots, and
+/// with the explicit run's ΔK (the damage path) in every within-cycle
+/// scheme.
 fn quasi_static_twin(explicit: &Case) -> Case {
     let mut quasi = explicit.clone();
     quasi.solver.kind = demfat::case::SolverKind::Quasistatic;
     quasi.solver.damping = None;
+    if let Some(p) = quasi.paris.as_mut() {
+        p.delta_k = explicit.delta_k();
+    }
     quasi
 }
 

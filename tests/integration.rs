@@ -685,7 +685,8 @@ fn crack_events_inside_cycles_follow_paris() {
 }
 
 /// The centre-cracked plate (a0 = 10 mm, diameter `d`) with the article's
-/// Paris law, run to a = `until` with the within-cycle scheme `mode`.
+/// Paris law (ΔK from the damage path), run to a = `until` with the
+/// within-cycle scheme `mode`.
 fn cracked_plate_to(
     d: f64,
     until: f64,
@@ -693,7 +694,10 @@ fn cracked_plate_to(
 ) -> (demfat::case::Case, demfat::RunResult) {
     use demfat::studies::fixtures::{centre_cracked_plate, simulate, ARTICLE_PARIS};
     let mut case = centre_cracked_plate(0.010, d);
-    case.paris = Some(ARTICLE_PARIS);
+    case.paris = Some(demfat::case::Paris {
+        delta_k: Some(demfat::laws::paris::DeltaK::DamagePath),
+        ..ARTICLE_PARIS
+    });
     case.stop.crack_length = Some(until);
     case.stop.stiffness_ratio = None;
     case.stop.max_cycles = 400;
@@ -741,7 +745,7 @@ fn a_resumed_run_with_the_elastic_delta_k_repeats_its_ruptures() {
     use demfat::laws::paris::DeltaK;
     use demfat::model::Model;
     let mut case = Case::from_toml(include_str!("../cases/centre_crack_a0_10mm.toml")).unwrap();
-    case.paris.as_mut().unwrap().delta_k = DeltaK::Elastic;
+    case.paris.as_mut().unwrap().delta_k = Some(DeltaK::Elastic);
     case.solver.substeps.mode = WithinCycle::Events;
     case.stop.max_cycles = 35;
     let model = Model::from_case(&case).unwrap();

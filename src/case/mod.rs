@@ -186,6 +186,27 @@ impl Case {
             })
     }
 
+    /// Where the tips' ΔK comes from in a run of this case (None without a
+    /// Paris law): `paris.delta_k`, or else the one that goes with its
+    /// scheme, the elastic release for a quasi-static run resolved within
+    /// the cycle (with it the crack growth converges in d to Paris), the
+    /// damage path (SPEC §5) for the held and events schemes and in the
+    /// explicit mode.
+    pub fn delta_k(&self) -> Option<crate::laws::paris::DeltaK> {
+        use crate::laws::paris::DeltaK;
+        self.paris.map(|p| {
+            p.delta_k.unwrap_or(
+                if self.solver.kind == SolverKind::Quasistatic
+                    && self.solver.substeps.mode == WithinCycle::Resolved
+                {
+                    DeltaK::Elastic
+                } else {
+                    DeltaK::DamagePath
+                },
+            )
+        })
+    }
+
     /// Reads and validates a case file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, CaseError> {
         let text = std::fs::read_to_string(path)
@@ -301,7 +322,7 @@ impl Case {
                     .toughness
                     .map(|v| positive("paris.toughness", v))
                     .transpose()?,
-                delta_k: p.delta_k.unwrap_or_default(),
+                delta_k: p.delta_k,
             }),
             None => None,
         };

@@ -58,7 +58,7 @@ pub enum WithinCycle {
 /// Settings of the sub-cycle resolution.
 #[derive(Copy, Clone, Debug, PartialEq, Serialize)]
 pub struct Substeps {
-    /// Held or resolved. Default [`WithinCycle::Held`].
+    /// Held, events or resolved. Default [`WithinCycle::Held`].
     pub mode: WithinCycle,
     /// Largest predicted ΔD of any contact in one load step, -. Default
     /// 0.02 (the jump's damage tolerance).

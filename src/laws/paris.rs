@@ -16,17 +16,17 @@ pub struct Paris {
     pub threshold: Option<f64>,
     /// Toughness K_c, Pa·√m.
     pub toughness: Option<f64>,
-    /// Where a tip's ΔK comes from.
-    pub delta_k: DeltaK,
+    /// Where a tip's ΔK comes from; None: the one of the run's scheme
+    /// ([`crate::case::Case::delta_k`]).
+    pub delta_k: Option<DeltaK>,
 }
 
 /// Where the ΔK of the rupture criterion comes from (`paris.delta_k`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DeltaK {
     /// The energy released along the tip contact's own damage path (SPEC
     /// §5): the damage around the tip adds to it.
-    #[default]
     DamagePath,
     /// The elastic release of the tip contact from the undamaged lattice
     /// with the crack as it stands ([`crate::fracture::release`]): the

@@ -12,13 +12,14 @@ use crate::model::Model;
 use crate::runner::{run_case, Failure, RunOptions};
 
 /// The Paris law of the article's centre-cracked plate (§5.2):
-/// c = 3e-10 m/cycle/(Pa·√m)^m, m = 1.03, no threshold, no toughness.
+/// c = 3e-10 m/cycle/(Pa·√m)^m, m = 1.03, no threshold, no toughness, ΔK
+/// that of the case's within-cycle scheme.
 pub const ARTICLE_PARIS: Paris = Paris {
     c: 3e-10,
     m: 1.03,
     threshold: None,
     toughness: None,
-    delta_k: crate::laws::paris::DeltaK::DamagePath,
+    delta_k: None,
 };
 
 /// The intact contact across the centre crack's line nearest to the right

@@ -72,7 +72,7 @@ impl Scheme {
             case.solver.substeps.tolerance = t;
         }
         if let Some(p) = case.paris.as_mut() {
-            p.delta_k = self.delta_k;
+            p.delta_k = Some(self.delta_k);
         }
     }
 }
@@ -208,6 +208,9 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
             case.loading.amplitude *= 1.0 + k as f64 * 1e-12;
             case.solver.substeps.mode = WithinCycle::Resolved;
             case.solver.substeps.tolerance = tolerance;
+            if let Some(p) = case.paris.as_mut() {
+                p.delta_k = Some(DeltaK::DamagePath);
+            }
             let result = simulate(&case);
             let (m, p) =
                 own_paris(&result.ruptures, centre, d, target).unwrap_or((f64::NAN, f64::NAN));
@@ -222,7 +225,7 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
             .collect::<Vec<_>>()
             .join(", ");
         let label = format!(
-            "resolved crack growth, a0 = 10 mm, d = {}, substep tolerance {tolerance}",
+            "resolved crack growth, damage-path ΔK, a0 = 10 mm, d = {}, substep tolerance {tolerance}",
             mm(d)
         );
         checks.push(Check::relative(
@@ -250,7 +253,7 @@ pub fn resolved_own_paris(d: f64, tolerances: &[(f64, usize)]) -> Vec<Check> {
             .join(", ");
         let (first, last) = (excess[0].1, excess[excess.len() - 1].1);
         checks.push(Check::info(
-            "resolved crack growth: excess over the lattice's Paris, finest tolerance (theory: coarsest)"
+            "resolved crack growth, damage-path ΔK: excess over the lattice's Paris, finest tolerance (theory: coarsest)"
                 .to_string(),
             last,
             first,
