@@ -87,24 +87,20 @@ fn the_delta_k_follows_the_within_cycle_scheme_unless_set() {
             .replace("m = 1.03", &format!("m = 1.03\n{paris}"));
         Case::from_toml(&text).unwrap().delta_k()
     };
-    assert_eq!(with("", ""), Some(DeltaK::DamagePath));
-    assert_eq!(
-        with("within_cycle = \"held\"", ""),
-        Some(DeltaK::DamagePath)
-    );
-    assert_eq!(
-        with("within_cycle = \"events\"", ""),
-        Some(DeltaK::DamagePath)
-    );
-    assert_eq!(
-        with("within_cycle = \"resolved\"", ""),
-        Some(DeltaK::Elastic)
-    );
-    assert_eq!(
-        with("within_cycle = \"resolved\"", "delta_k = \"damage_path\""),
-        Some(DeltaK::DamagePath)
-    );
-    assert_eq!(with("", "delta_k = \"elastic\""), Some(DeltaK::Elastic));
+    for (solver, paris, expected) in [
+        ("", "", DeltaK::DamagePath),
+        ("within_cycle = \"held\"", "", DeltaK::DamagePath),
+        ("within_cycle = \"events\"", "", DeltaK::DamagePath),
+        ("within_cycle = \"resolved\"", "", DeltaK::Elastic),
+        (
+            "within_cycle = \"resolved\"",
+            "delta_k = \"damage_path\"",
+            DeltaK::DamagePath,
+        ),
+        ("", "delta_k = \"elastic\"", DeltaK::Elastic),
+    ] {
+        assert_eq!(with(solver, paris), Some(expected), "{solver} {paris}");
+    }
     let explicit = std::fs::read_to_string("cases/explicit_cracked_plate.toml").unwrap();
     let resolved = Case::from_toml(&explicit.replace(
         "kind = \"explicit\"",
