@@ -104,6 +104,17 @@ fn write_checkpoint(path: &Path, file: &CheckpointFile) -> std::io::Result<()> {
     std::fs::rename(tmp, path)
 }
 
+/// `case` as it runs: `paris.delta_k` the one its scheme gives it
+/// ([`Case::delta_k`]). The summary shows it, and a checkpoint is of the
+/// case it names only where that matches.
+fn as_run(case: &Case) -> Case {
+    let mut ran = case.clone();
+    if let Some(p) = ran.paris.as_mut() {
+        p.delta_k = case.delta_k();
+    }
+    ran
+}
+
 fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
     let path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -118,7 +129,7 @@ fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
             path.display()
         ))
     })?;
-    let now = serde_json::to_value(case).map_err(|e| Failure::Input(e.to_string()))?;
+    let now = serde_json::to_value(as_run(case)).map_err(|e| Failure::Input(e.to_string()))?;
     if file.case != now {
         return Err(Failure::Input(format!(
             "--resume: {} belongs to a different case; run without --resume to start again",
@@ -345,7 +356,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
         run_settings.landmarks.sort_unstable();
         run_settings.landmarks.dedup();
     }
-    let case_value = serde_json::to_value(case).map_err(std::io::Error::other)?;
+    let case_value = serde_json::to_value(as_run(case)).map_err(std::io::Error::other)?;
     let every = case.output.checkpoint_every;
     let interval = std::time::Duration::from_secs_f64(case.output.checkpoint_seconds);
     let (result, solver) = match case.solver.kind {
@@ -438,14 +449,9 @@ fn write_summary(
         .map(|(n, u)| (n, json!(u)))
         .collect();
     let t = solver.timings;
-    // The case as it ran: `paris.delta_k` the one its scheme gave it.
-    let mut ran = case.clone();
-    if let Some(p) = ran.paris.as_mut() {
-        p.delta_k = case.delta_k();
-    }
     let summary = json!({
         "units": "SI (m, Pa, N, s)",
-        "case": ran,
+        "case": as_run(case),
         "lattice": {
             "rows": model.lattice.rows(),
             "particles": model.lattice.particles.len(),
