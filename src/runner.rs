@@ -115,7 +115,9 @@ fn as_run(case: &Case) -> Case {
     ran
 }
 
-fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
+/// The checkpoint in `dir`, if it is of the case whose [`as_run`] value is
+/// `case`.
+fn read_checkpoint(dir: &Path, case: &serde_json::Value) -> Result<Saved, Failure> {
     let path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&path).map_err(|e| {
         Failure::Input(format!(
@@ -129,8 +131,7 @@ fn read_checkpoint(dir: &Path, case: &Case) -> Result<Saved, Failure> {
             path.display()
         ))
     })?;
-    let now = serde_json::to_value(as_run(case)).map_err(|e| Failure::Input(e.to_string()))?;
-    if file.case != now {
+    if file.case != *case {
         return Err(Failure::Input(format!(
             "--resume: {} belongs to a different case; run without --resume to start again",
             path.display()
@@ -296,8 +297,11 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
             .map_err(Failure::Input)?;
     }
     let model = Model::from_case(case).map_err(|e| Failure::Input(e.to_string()))?;
+    // The case as checkpoints name it.
+    let case_value =
+        serde_json::to_value(as_run(case)).map_err(|e| Failure::Input(e.to_string()))?;
     let resume = match (opts.resume, opts.out) {
-        (true, Some(dir)) => Some(read_checkpoint(dir, case)?),
+        (true, Some(dir)) => Some(read_checkpoint(dir, &case_value)?),
         _ => None,
     };
     let resuming = resume.is_some();
@@ -356,7 +360,6 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
         run_settings.landmarks.sort_unstable();
         run_settings.landmarks.dedup();
     }
-    let case_value = serde_json::to_value(as_run(case)).map_err(std::io::Error::other)?;
     let every = case.output.checkpoint_every;
     let interval = std::time::Duration::from_secs_f64(case.output.checkpoint_seconds);
     let (result, solver) = match case.solver.kind {
