@@ -510,7 +510,8 @@ impl Lattice {
         &self.contact_pair_idx[lo..hi]
     }
 
-    /// Contacts of particle `p`.
+    /// Contacts of particle `p`, in increasing contact order (the explicit
+    /// steps sum a particle's forces in this order, whatever the split).
     pub fn contacts_of(&self, p: ParticleId) -> &[ContactId] {
         let lo = self.particle_contact_ptr[p.idx()] as usize;
         let hi = self.particle_contact_ptr[p.idx() + 1] as usize;

@@ -263,7 +263,44 @@ impl ContactField {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
+        let chunk = crate::parallel::share(lattice.contacts.len(), 1024);
+        let mut sinks = vec![(); lattice.contacts.len().div_ceil(chunk)];
+        let pass = ContactPass {
+            lattice,
+            law,
+            stiffness_factor,
+            u,
+            dashpots,
+            chunk,
+        };
+        self.evaluate_each(
+            pass,
+            &mut sinks,
+            |_| {},
+            |_, c, _, _, s| watch(c, s.dn, s.dt),
+        )
+    }
+
+    /// The contact pass under everything else: every contact's
+    /// [`ContactState`] into this field, in parallel over work items of
+    /// `pass.chunk` contacts, work item `k` with `sinks[k]` (one a work
+    /// item: `begin` on it first, then `each(sink, c, [i, j], frame, state)`
+    /// for its contacts `c` between particles `i` and `j`, in order).
+    /// Whether `each` returned true for some contact.
+    pub fn evaluate_each<T, B, E>(
+        &mut self,
+        pass: ContactPass,
+        sinks: &mut [T],
+        begin: B,
+        each: E,
+    ) -> bool
+    where
+        T: Send,
+        B: Fn(&mut T) + Sync,
+        E: Fn(&mut T, usize, [usize; 2], &ContactFrame, &ContactState) -> bool + Sync,
+    {
         use rayon::prelude::*;
+        let lattice = pass.lattice;
         let nc = lattice.contacts.len();
         for a in [
             &mut self.dn,
@@ -273,43 +310,145 @@ impl ContactField {
         ] {
             a.resize(nc, 0.0);
         }
-        let r = lattice.radius();
-        let cs = &lattice.contacts;
-        let chunk = crate::parallel::share(nc, 1024);
+        assert_eq!(sinks.len(), nc.div_ceil(pass.chunk), "one sink a work item");
+        let chunk = pass.chunk;
+        let kernel = Kernel::of(&pass);
         self.dn
             .par_chunks_mut(chunk)
             .zip(self.dt.par_chunks_mut(chunk))
             .zip(self.normal.par_chunks_mut(chunk))
             .zip(self.shear.par_chunks_mut(chunk))
+            .zip(sinks.par_iter_mut())
             .enumerate()
-            .map(|(k, (((dn, dt), normal), shear))| {
+            .map(|(k, ((((dn, dt), normal), shear), sink))| {
+                begin(sink);
                 let mut seen = false;
-                for l in 0..dn.len() {
-                    let c = k * chunk + l;
+                // The work item's inputs and outputs as slices of one length,
+                // so that the loop indexes them without bounds checks.
+                let (lo, n) = (k * chunk, dn.len());
+                let (ci, cj) = (&kernel.i[lo..lo + n], &kernel.j[lo..lo + n]);
+                let (nx, ny) = (&kernel.nx[lo..lo + n], &kernel.ny[lo..lo + n]);
+                let factor = &kernel.stiffness_factor[lo..lo + n];
+                let (dt, normal, shear) = (&mut dt[..n], &mut normal[..n], &mut shear[..n]);
+                for l in 0..n {
+                    let ends = [ci[l].idx(), cj[l].idx()];
                     let frame = ContactFrame {
-                        n: [cs.nx[c], cs.ny[c]],
-                        radius: r,
+                        n: [nx[l], ny[l]],
+                        radius: kernel.radius,
                     };
-                    let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
-                    let (n, t) = frame.relative_displacement(&gather(u, i, j));
-                    let (mut fn_, mut ft) = law.forces(1.0 - stiffness_factor[c], n, t);
-                    if let Some(d) = &dashpots {
-                        if stiffness_factor[c] > 0.0 {
-                            let (vn, vt) = frame.relative_displacement(&gather(d.velocity, i, j));
-                            fn_ += d.normal * vn;
-                            ft += d.tangential * vt;
-                        }
-                    }
-                    dn[l] = n;
-                    dt[l] = t;
-                    normal[l] = fn_;
-                    shear[l] = ft;
-                    seen |= watch(c, n, t);
+                    let s = kernel.state(&frame, factor[l], ends);
+                    dn[l] = s.dn;
+                    dt[l] = s.dt;
+                    normal[l] = s.normal;
+                    shear[l] = s.shear;
+                    seen |= each(sink, lo + l, ends, &frame, &s);
                 }
                 seen
             })
             .reduce(|| false, |a, b| a || b)
     }
+}
+
+/// What a contact pass reads: the lattice, the law, `1 - D` of each
+/// contact, the displacements (3 DOF a particle) and the dashpots, and how
+/// many contacts a work item takes.
+#[derive(Copy, Clone)]
+pub struct ContactPass<'a> {
+    /// The lattice.
+    pub lattice: &'a crate::lattice::Lattice,
+    /// The spring law.
+    pub law: &'a ContactLaw,
+    /// `1 - D` of each contact (0 when broken).
+    pub stiffness_factor: &'a [f64],
+    /// Full displacement vector, m and rad.
+    pub u: &'a [f64],
+    /// Dashpots (explicit dynamics).
+    pub dashpots: Option<Dashpots<'a>>,
+    /// Contacts a work item.
+    pub chunk: usize,
+}
+
+/// One contact's relative displacements (m) and forces (N), dashpots
+/// included.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ContactState {
+    /// Normal relative displacement dn.
+    pub dn: f64,
+    /// Tangential relative displacement dt.
+    pub dt: f64,
+    /// Normal force N.
+    pub normal: f64,
+    /// Shear force T.
+    pub shear: f64,
+}
+
+/// A [`ContactPass`]'s inputs as plain slices and values, so that the
+/// pass's loop reads them without going through the lattice.
+struct Kernel<'a> {
+    i: &'a [crate::lattice::ids::ParticleId],
+    j: &'a [crate::lattice::ids::ParticleId],
+    nx: &'a [f64],
+    ny: &'a [f64],
+    radius: f64,
+    law: ContactLaw,
+    stiffness_factor: &'a [f64],
+    u: &'a [f64],
+    dashpots: Option<Dashpots<'a>>,
+}
+
+impl<'a> Kernel<'a> {
+    fn of(pass: &ContactPass<'a>) -> Self {
+        let cs = &pass.lattice.contacts;
+        Self {
+            i: &cs.i,
+            j: &cs.j,
+            nx: &cs.nx,
+            ny: &cs.ny,
+            radius: pass.lattice.radius(),
+            law: *pass.law,
+            stiffness_factor: pass.stiffness_factor,
+            u: pass.u,
+            dashpots: pass.dashpots,
+        }
+    }
+
+    /// The contact between particles `i` and `j` in its `frame`, with
+    /// stiffness factor `factor`.
+    #[inline(always)]
+    fn state(&self, frame: &ContactFrame, factor: f64, [i, j]: [usize; 2]) -> ContactState {
+        let (n, t) = frame.relative_displacement(&gather(self.u, i, j));
+        let (mut fn_, mut ft) = self.law.forces(1.0 - factor, n, t);
+        if let Some(d) = &self.dashpots {
+            if factor > 0.0 {
+                let (vn, vt) = frame.relative_displacement(&gather(d.velocity, i, j));
+                fn_ += d.normal * vn;
+                ft += d.tangential * vt;
+            }
+        }
+        ContactState {
+            dn: n,
+            dt: t,
+            normal: fn_,
+            shear: ft,
+        }
+    }
+}
+
+/// Force and moment (N, N·m) that a contact with normal force `normal` and
+/// shear force `shear` exerts on one of its discs: `-(N Bn + T Bt)` over
+/// the disc's three DOF, `(N n_x - T n_y, N n_y + T n_x, T r)` with
+/// `n = signed_normal` the contact's normal for its disc `i` and minus it
+/// for `j` (the moment has no sign). The force on `j` is minus the force
+/// on `i` bit for bit (rounding to nearest is symmetric), so a pass may
+/// negate the one for `i`.
+#[inline]
+pub fn force_on_disc(signed_normal: [f64; 2], radius: f64, normal: f64, shear: f64) -> [f64; 3] {
+    let [nx, ny] = signed_normal;
+    [
+        normal * nx - shear * ny,
+        normal * ny + shear * nx,
+        shear * radius,
+    ]
 }
 
 /// Indices in the full DOF vector (3 per particle: ux, uy, θ) of the six

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
-use crate::laws::contact::{ContactField, ContactLaw, Dashpots};
+use crate::laws::contact::{force_on_disc, ContactField, ContactLaw, ContactPass, Dashpots};
 use crate::model::boundary::{DofMap, Slot};
 
 /// How one DOF moves.
@@ -153,6 +153,7 @@ pub struct Dynamics {
     load: LoadHistory,
     damping: Damping,
     incidence: Incidence,
+    scatter: Scatter,
 }
 
 /// Mass `ρ π r² t` of one disc, kg, and its moment of inertia `m r²/2`, kg·m².
@@ -226,6 +227,7 @@ impl Dynamics {
             load,
             damping,
             incidence: Incidence::new(lattice),
+            scatter: Scatter::default(),
         }
     }
 
@@ -290,59 +292,65 @@ impl Dynamics {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
-        let seen = self.field.evaluate_watching(
+        let chunk = crate::parallel::share(lattice.contacts.len(), 1024);
+        if self.scatter.chunk != chunk {
+            self.scatter = Scatter::new(lattice, chunk);
+        }
+        let pass = ContactPass {
             lattice,
             law,
             stiffness_factor,
-            &self.u,
-            Some(Dashpots {
+            u: &self.u,
+            dashpots: Some(Dashpots {
                 velocity: &self.v,
                 normal: self.damping.normal,
                 tangential: self.damping.tangential,
             }),
-            watch,
+            chunk,
+        };
+        let radius = lattice.radius();
+        let seen = self.field.evaluate_each(
+            pass,
+            &mut self.scatter.items,
+            |item| item.force.fill([0.0; 3]),
+            |item, c, [i, j], frame, s| {
+                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
+                item.add(i, [fx, fy, m]);
+                item.add(j, [-fx, -fy, m]);
+                watch(c, s.dn, s.dt)
+            },
         );
         let dt = self.dt;
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let field = &self.field;
         let (inverse_mass, motion, free) = (&self.inverse_mass, &self.motion, &self.free);
-        let incidence = &self.incidence;
+        let (incidence, scatter) = (&self.incidence, &self.scatter);
         let chunk = crate::parallel::share(self.u.len() / 3, 256);
         self.u
             .par_chunks_mut(3 * chunk)
             .zip(self.v.par_chunks_mut(3 * chunk))
             .enumerate()
             .for_each(|(k, (u, v))| {
-                for l in 0..u.len() / 3 {
+                let particles = u.chunks_exact_mut(3).zip(v.chunks_exact_mut(3));
+                for (l, (u, v)) in particles.enumerate() {
                     let p = k * chunk + l;
-                    let f = incidence.force(field, p);
+                    let f = scatter
+                        .force(p)
+                        .unwrap_or_else(|| incidence.force(field, p));
+                    let (im, how) = (&inverse_mass[3 * p..3 * p + 3], &motion[3 * p..3 * p + 3]);
                     if free[p] {
                         for a in 0..3 {
-                            let (g, local) = (3 * p + a, 3 * l + a);
-                            leapfrog(
-                                &mut u[local],
-                                &mut v[local],
-                                dt * f[a] * inverse_mass[g],
-                                dt,
-                            );
+                            leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt);
                         }
                         continue;
                     }
                     for a in 0..3 {
-                        let (g, local) = (3 * p + a, 3 * l + a);
-                        match motion[g] {
-                            Motion::Free => {
-                                leapfrog(
-                                    &mut u[local],
-                                    &mut v[local],
-                                    dt * f[a] * inverse_mass[g],
-                                    dt,
-                                );
-                            }
+                        match how[a] {
+                            Motion::Free => leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt),
                             Motion::Prescribed(peak) => {
-                                v[local] = peak * (l1 - l0) / dt;
-                                u[local] = peak * l1;
+                                v[a] = peak * (l1 - l0) / dt;
+                                u[a] = peak * l1;
                             }
                             Motion::Platen => {}
                         }
@@ -430,16 +438,213 @@ impl Incidence {
     pub fn force(&self, field: &ContactField, p: usize) -> [f64; 3] {
         let mut f = [0.0; 3];
         let range = self.ptr[p] as usize..self.ptr[p + 1] as usize;
-        for (&c, &[nx, ny]) in self.contact[range.clone()]
+        for (&c, &normal) in self.contact[range.clone()]
             .iter()
             .zip(&self.signed_normal[range])
         {
-            let (n, t) = (field.normal[c as usize], field.shear[c as usize]);
-            // ±(N n + T t) with t = (-n_y, n_x); the moment has no sign.
-            f[0] += n * nx - t * ny;
-            f[1] += n * ny + t * nx;
-            f[2] += t * self.radius;
+            let c = c as usize;
+            let g = force_on_disc(normal, self.radius, field.normal[c], field.shear[c]);
+            for a in 0..3 {
+                f[a] += g[a];
+            }
         }
         f
+    }
+}
+
+/// The contact pass's forces summed by work item: each work item of
+/// contacts adds its contacts' forces on their discs into its own buffer,
+/// over the span of particles its contacts touch. A particle whose contacts
+/// all lie in one work item takes its force from that buffer, where it was
+/// summed in the order of its contacts, as [`Incidence::force`] sums it;
+/// a particle on the border of two work items is gathered by
+/// [`Incidence::force`]. So the forces are the same bit for bit whatever
+/// the split.
+#[derive(Clone, Debug, Default)]
+struct Scatter {
+    /// Contacts a work item (0: not built).
+    chunk: usize,
+    items: Vec<ItemForces>,
+    /// The work item that holds each particle's whole force, if one does.
+    owner: Vec<Option<u32>>,
+}
+
+/// One work item's forces.
+#[derive(Clone, Debug, Default)]
+struct ItemForces {
+    /// First particle of the span.
+    first: usize,
+    /// Force and moment on each particle of the span, N and N·m.
+    force: Vec<[f64; 3]>,
+}
+
+impl ItemForces {
+    #[inline]
+    fn add(&mut self, p: usize, f: [f64; 3]) {
+        let slot = &mut self.force[p - self.first];
+        for a in 0..3 {
+            slot[a] += f[a];
+        }
+    }
+}
+
+impl Scatter {
+    /// For work items of `chunk` contacts of `lattice`.
+    fn new(lattice: &Lattice, chunk: usize) -> Self {
+        let cs = &lattice.contacts;
+        let items = (0..cs.len())
+            .step_by(chunk)
+            .map(|lo| {
+                let hi = (lo + chunk).min(cs.len());
+                let ends = cs.i[lo..hi].iter().chain(&cs.j[lo..hi]).map(|p| p.idx());
+                let (first, last) = ends.fold((usize::MAX, 0), |(a, b), p| (a.min(p), b.max(p)));
+                ItemForces {
+                    first,
+                    force: vec![[0.0; 3]; last + 1 - first],
+                }
+            })
+            .collect();
+        let owner = (0..lattice.particles.len())
+            .map(|p| {
+                let own = lattice.contacts_of(ParticleId::from_usize(p));
+                let item = |c: &crate::lattice::ids::ContactId| c.idx() / chunk;
+                let k = item(own.first()?);
+                own.iter().all(|c| item(c) == k).then_some(k as u32)
+            })
+            .collect();
+        Self {
+            chunk,
+            items,
+            owner,
+        }
+    }
+
+    /// The force on particle `p` when one work item holds all of it.
+    #[inline]
+    fn force(&self, p: usize) -> Option<[f64; 3]> {
+        let item = &self.items[self.owner[p]? as usize];
+        Some(item.force[p - item.first])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::laws::material::Springs;
+
+    /// A plate's contact pass with random displacements, velocities and
+    /// damage, its forces scattered by work items of `chunk` contacts.
+    fn scattered(chunk: usize) -> (Lattice, ContactField, Scatter) {
+        let lattice = Lattice::rectangle(&crate::lattice::PlateSpec {
+            width: 0.03,
+            height: 0.02,
+            diameter: 0.002,
+        })
+        .unwrap();
+        let law = ContactLaw {
+            springs: Springs {
+                kn: 5.2e7,
+                kt: 1.3e7,
+            },
+        };
+        // A fixed pseudo-random sequence (Weyl): values in [-1, 1).
+        let noise = |k: usize| ((k as f64 * 0.618_033_988_749_894_9).fract() - 0.5) * 2.0;
+        let n = 3 * lattice.particles.len();
+        let u: Vec<f64> = (0..n).map(|k| 1e-6 * noise(k)).collect();
+        let v: Vec<f64> = (0..n).map(|k| 1e-3 * noise(k + n)).collect();
+        let factor: Vec<f64> = (0..lattice.contacts.len())
+            .map(|c| {
+                if c % 7 == 0 {
+                    0.0
+                } else {
+                    0.5 + 0.5 * noise(c).abs()
+                }
+            })
+            .collect();
+        let mut scatter = Scatter::new(&lattice, chunk);
+        let mut field = ContactField::default();
+        let pass = ContactPass {
+            lattice: &lattice,
+            law: &law,
+            stiffness_factor: &factor,
+            u: &u,
+            dashpots: Some(Dashpots {
+                velocity: &v,
+                normal: 0.03,
+                tangential: 0.02,
+            }),
+            chunk,
+        };
+        let radius = lattice.radius();
+        field.evaluate_each(
+            pass,
+            &mut scatter.items,
+            |item| item.force.fill([0.0; 3]),
+            |item, _, [i, j], frame, s| {
+                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
+                item.add(i, [fx, fy, m]);
+                item.add(j, [-fx, -fy, m]);
+                false
+            },
+        );
+        (lattice, field, scatter)
+    }
+
+    #[test]
+    fn scattered_forces_are_the_gathered_ones_bit_for_bit_for_any_split() {
+        for chunk in [7, 100, 1000, usize::MAX / 2] {
+            let (lattice, field, scatter) = scattered(chunk);
+            let incidence = Incidence::new(&lattice);
+            let mut owned = 0;
+            for p in 0..lattice.particles.len() {
+                let gathered = incidence.force(&field, p);
+                if let Some(f) = scatter.force(p) {
+                    owned += 1;
+                    for a in 0..3 {
+                        assert_eq!(
+                            f[a].to_bits(),
+                            gathered[a].to_bits(),
+                            "chunk {chunk}, particle {p}"
+                        );
+                    }
+                }
+            }
+            // The contacts run row by row, so that a work item of many
+            // contacts holds the whole force of most of its particles (those
+            // off its borders); with one work item, of all.
+            let items = lattice.contacts.len().div_ceil(chunk);
+            assert_eq!(scatter.items.len(), items);
+            let all = lattice.particles.len();
+            if items == 1 {
+                assert_eq!(owned, all);
+            } else if chunk >= 100 {
+                assert!(2 * owned > all, "chunk {chunk}: {owned} of {all} owned");
+            }
+        }
+    }
+
+    #[test]
+    fn the_gathered_force_is_minus_the_gradient_of_the_potential() {
+        // One contact along x between particles 0 and 1 with N = 2 N,
+        // T = 3 N, r = 1 mm: on i (n = (1, 0)): (N, T, T r) = (2, 3, 0.003);
+        // on j: (-2, -3, 0.003).
+        assert_eq!(force_on_disc([1.0, 0.0], 1e-3, 2.0, 3.0), [2.0, 3.0, 0.003]);
+        assert_eq!(
+            force_on_disc([-1.0, 0.0], 1e-3, 2.0, 3.0),
+            [-2.0, -3.0, 0.003]
+        );
+        // Against the law's gradient: the force is minus N Bn + T Bt.
+        let frame = crate::laws::contact::ContactFrame {
+            n: [0.6, 0.8],
+            radius: 1e-3,
+        };
+        let (bn, bt) = (frame.b_normal(), frame.b_tangent());
+        let (n, t) = (2.0, 3.0);
+        let on_i = force_on_disc(frame.n, 1e-3, n, t);
+        let on_j = force_on_disc([-0.6, -0.8], 1e-3, n, t);
+        for a in 0..3 {
+            approx::assert_relative_eq!(on_i[a], -(n * bn[a] + t * bt[a]), epsilon = 1e-15);
+            approx::assert_relative_eq!(on_j[a], -(n * bn[3 + a] + t * bt[3 + a]), epsilon = 1e-15);
+        }
     }
 }
