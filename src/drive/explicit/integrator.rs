@@ -308,18 +308,7 @@ impl Dynamics {
             }),
             chunk,
         };
-        let radius = lattice.radius();
-        let seen = self.field.evaluate_each(
-            pass,
-            &mut self.scatter.items,
-            |item| item.force.fill([0.0; 3]),
-            |item, c, [i, j], frame, s| {
-                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
-                item.add(i, [fx, fy, m]);
-                item.add(j, [-fx, -fy, m]);
-                watch(c, s.dn, s.dt)
-            },
-        );
+        let seen = self.scatter.evaluate(&mut self.field, pass, watch);
         let dt = self.dt;
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
@@ -519,6 +508,27 @@ impl Scatter {
         }
     }
 
+    /// The contact pass of `pass` into `field`, each work item's forces on
+    /// its discs into its buffer; whether `watch(c, δn, δt)` held for some
+    /// contact.
+    fn evaluate<W>(&mut self, field: &mut ContactField, pass: ContactPass, watch: W) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
+        let radius = pass.lattice.radius();
+        field.evaluate_each(
+            pass,
+            &mut self.items,
+            |item| item.force.fill([0.0; 3]),
+            |item, c, [i, j], frame, s| {
+                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
+                item.add(i, [fx, fy, m]);
+                item.add(j, [-fx, -fy, m]);
+                watch(c, s.dn, s.dt)
+            },
+        )
+    }
+
     /// The force on particle `p` when one work item holds all of it.
     #[inline]
     fn force(&self, p: usize) -> Option<[f64; 3]> {
@@ -575,18 +585,7 @@ mod tests {
             }),
             chunk,
         };
-        let radius = lattice.radius();
-        field.evaluate_each(
-            pass,
-            &mut scatter.items,
-            |item| item.force.fill([0.0; 3]),
-            |item, _, [i, j], frame, s| {
-                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
-                item.add(i, [fx, fy, m]);
-                item.add(j, [-fx, -fy, m]);
-                false
-            },
-        );
+        scatter.evaluate(&mut field, pass, |_, _, _| false);
         (lattice, field, scatter)
     }
 
