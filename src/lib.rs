@@ -46,6 +46,7 @@ pub mod mesostructure;
 pub mod model;
 pub mod parallel;
 pub mod runner;
+pub mod simd;
 pub mod solver;
 pub mod spectrum;
 pub mod studies;

@@ -16,6 +16,7 @@ use crate::lattice::Lattice;
 use crate::laws::contact::ContactField;
 use crate::laws::material::Elastic;
 use crate::parallel::share;
+use crate::simd;
 
 /// Fixed geometry of every pair, computed once per lattice.
 #[derive(Clone, Debug)]
@@ -205,32 +206,13 @@ impl PairConstants {
 
 /// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
 /// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
-/// `field` (eqs. 7-10): the one formula of the pair stresses.
+/// `field` (eqs. 7-10): the one formula of the pair stresses, in two parts
+/// ([`linear_forms`], [`finish_stress`]).
 #[inline]
 fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2, f64) {
-    let PairInputs {
-        lattice,
-        geometry,
-        damage,
-        field,
-        ..
-    } = *inputs;
-    let [c1, c2] = lattice.pairs.contacts[p].map(ContactId::idx);
-    let [wn, wt, wtr] = &geometry.weights[p];
-    let forces = [
-        field.normal[c1],
-        field.shear[c1],
-        field.normal[c2],
-        field.shear[c2],
-    ];
-    let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
-    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-    let PairConstants { area, bulk } = constants;
-    let s_nn = -form(wn, &forces) / area;
-    let s_nt = -form(wt, &forces) / area;
-    let d_pair = 0.5 * (damage[c1] + damage[c2]);
-    let s_tt = bulk * (1.0 - d_pair) * form(wtr, &moves) - s_nn;
-    (Sym2::new(s_nn, s_tt, s_nt), d_pair)
+    let pair = inputs.lattice.pairs.contacts[p];
+    let forms = linear_forms(inputs, pair, &inputs.geometry.weights[p]);
+    (finish_stress(constants, forms), forms[3])
 }
 
 /// Strain of pair `p`: `sym(G)` with `G = [Δu_1 Δu_2] inv`, the contacts'
@@ -254,29 +236,114 @@ fn pair_strain(lattice: &Lattice, geometry: &PairGeometry, field: &ContactField,
 /// `ε̄⁺` of every pair into `out`, in parallel over pairs, -1 where the pair
 /// does not exist: what the explicit steps need of [`PairField::evaluate`]
 /// (the same values, bit for bit), without storing strains and stresses.
+///
+/// Each block of [`BLOCK`] pairs runs in two loops: the first gathers the
+/// contacts' values into the linear forms of [`pair_stress`], the second
+/// finishes [`pair_stress`] and [`equivalent_plus`] on those contiguous
+/// values, a loop without gathers or branches that the compiler turns into
+/// vector instructions (the same operations in the same order, so the same
+/// bits as one pair at a time).
 pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
-    let PairInputs {
-        lattice,
-        elastic,
-        broken,
-        ..
-    } = inputs;
     use rayon::prelude::*;
-    out.resize(lattice.pairs.len(), 0.0);
+    out.resize(inputs.lattice.pairs.len(), 0.0);
     let constants = PairConstants::of(&inputs);
     let size = share(out.len(), 1024);
     out.par_chunks_mut(size).enumerate().for_each(|(k, chunk)| {
-        for (l, e) in chunk.iter_mut().enumerate() {
-            let p = k * size + l;
-            let pair = &lattice.pairs.contacts[p];
-            *e = if broken[pair[0].idx()] || broken[pair[1].idx()] {
-                -1.0
-            } else {
-                let (stress, d_pair) = pair_stress(&inputs, constants, p);
-                equivalent_plus(&stress, d_pair, elastic.young)
-            };
+        for (b, block) in chunk.chunks_mut(BLOCK).enumerate() {
+            simd::dispatch(|| {
+                let forms = PairForms::gather(&inputs, k * size + b * BLOCK, block.len());
+                forms.peak_equivalent_into(constants, inputs.elastic.young, block);
+            });
         }
     });
+}
+
+/// Pairs a block of [`peak_equivalent_strains_into`].
+const BLOCK: usize = 128;
+
+/// A block of pairs' linear forms of their contacts' values (see
+/// [`PairGeometry::weights`]): `Σ w_nn·(N, T)`, `Σ w_nt·(N, T)`,
+/// `tr ε = Σ w_tr·(δn, δt)`, the mean damage, and whether the pair exists.
+struct PairForms {
+    len: usize,
+    normal: [f64; BLOCK],
+    shear: [f64; BLOCK],
+    trace: [f64; BLOCK],
+    damage: [f64; BLOCK],
+    exists: [bool; BLOCK],
+}
+
+impl PairForms {
+    /// The forms of the `len` pairs from `first`.
+    #[inline(always)]
+    fn gather(inputs: &PairInputs, first: usize, len: usize) -> Self {
+        let mut out = Self {
+            len,
+            normal: [0.0; BLOCK],
+            shear: [0.0; BLOCK],
+            trace: [0.0; BLOCK],
+            damage: [0.0; BLOCK],
+            exists: [false; BLOCK],
+        };
+        let pairs = &inputs.lattice.pairs.contacts[first..first + len];
+        let weights = &inputs.geometry.weights[first..first + len];
+        for (l, (pair, w)) in pairs.iter().zip(weights).enumerate() {
+            let f = linear_forms(inputs, *pair, w);
+            out.normal[l] = f[0];
+            out.shear[l] = f[1];
+            out.trace[l] = f[2];
+            out.damage[l] = f[3];
+            out.exists[l] = !inputs.broken[pair[0].idx()] && !inputs.broken[pair[1].idx()];
+        }
+        out
+    }
+
+    /// `ε̄⁺` of each pair into `out` (-1 where it does not exist).
+    #[inline(always)]
+    fn peak_equivalent_into(&self, constants: PairConstants, young: f64, out: &mut [f64]) {
+        let n = self.len;
+        let (normal, shear) = (&self.normal[..n], &self.shear[..n]);
+        let (trace, damage, exists) = (&self.trace[..n], &self.damage[..n], &self.exists[..n]);
+        for l in 0..n {
+            let stress = finish_stress(constants, [normal[l], shear[l], trace[l], damage[l]]);
+            let e = equivalent_plus(&stress, damage[l], young);
+            out[l] = if exists[l] { e } else { -1.0 };
+        }
+    }
+}
+
+/// The pair `[c1, c2]`'s linear forms of its contacts' forces and moves by
+/// its `weights`, and its mean damage: `[Σ w_nn·(N, T), Σ w_nt·(N, T),
+/// Σ w_tr·(δn, δt), D_pair]`.
+#[inline(always)]
+fn linear_forms(inputs: &PairInputs, pair: [ContactId; 2], weights: &[[f64; 4]; 3]) -> [f64; 4] {
+    let PairInputs { damage, field, .. } = *inputs;
+    let [c1, c2] = pair.map(ContactId::idx);
+    let [wn, wt, wtr] = weights;
+    let forces = [
+        field.normal[c1],
+        field.shear[c1],
+        field.normal[c2],
+        field.shear[c2],
+    ];
+    let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
+    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
+    [
+        form(wn, &forces),
+        form(wt, &forces),
+        form(wtr, &moves),
+        0.5 * (damage[c1] + damage[c2]),
+    ]
+}
+
+/// The stress (cut frame, Pa) of a pair from its [`linear_forms`].
+#[inline(always)]
+fn finish_stress(constants: PairConstants, [normal, shear, trace, d_pair]: [f64; 4]) -> Sym2 {
+    let PairConstants { area, bulk } = constants;
+    let s_nn = -normal / area;
+    let s_nt = -shear / area;
+    let s_tt = bulk * (1.0 - d_pair) * trace - s_nn;
+    Sym2::new(s_nn, s_tt, s_nt)
 }
 
 /// Mean of `value(p)` over the pairs `p` of contact `c` where it is `Some`
@@ -388,6 +455,69 @@ pub fn contact_stress(lattice: &Lattice, pairs: &PairField, c: ContactId) -> Opt
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn the_steps_peak_strains_are_the_pair_fields_bit_for_bit() {
+        // A plate with a fixed pseudo-random field (Weyl sequence, values in
+        // [-1, 1)), damage in [0, 1) and every 13th contact broken; more
+        // pairs than one block, and a last block that is not full.
+        let lattice = Lattice::rectangle(&crate::lattice::PlateSpec {
+            width: 0.04,
+            height: 0.03,
+            diameter: 0.002,
+        })
+        .unwrap();
+        let noise = |k: usize| ((k as f64 * 0.618_033_988_749_894_9).fract() - 0.5) * 2.0;
+        let nc = lattice.contacts.len();
+        let values = |shift: usize, scale: f64| -> Vec<f64> {
+            (0..nc).map(|c| scale * noise(c + shift * nc)).collect()
+        };
+        let field = ContactField {
+            dn: values(0, 1e-6),
+            dt: values(1, 1e-6),
+            normal: values(2, 50.0),
+            shear: values(3, 20.0),
+        };
+        let damage: Vec<f64> = (0..nc).map(|c| noise(c + 4 * nc).abs()).collect();
+        let broken: Vec<bool> = (0..nc).map(|c| c % 13 == 0).collect();
+        let geometry = PairGeometry::new(&lattice);
+        let inputs = PairInputs {
+            lattice: &lattice,
+            geometry: &geometry,
+            elastic: Elastic {
+                young: 30e9,
+                poisson: 0.2,
+            },
+            thickness: 0.05,
+            damage: &damage,
+            broken: &broken,
+            field: &field,
+        };
+        let np = lattice.pairs.len();
+        assert!(np > 2 * BLOCK && np % BLOCK != 0, "{np} pairs");
+        let full = PairField::evaluate(inputs);
+        let mut plus = Vec::new();
+        peak_equivalent_strains_into(inputs, &mut plus);
+        assert_eq!(plus.len(), np);
+        let (mut existing, mut positive) = (0, 0);
+        for p in 0..np {
+            if full.exists[p] {
+                existing += 1;
+                positive += usize::from(plus[p] > 0.0);
+                assert_eq!(
+                    plus[p].to_bits(),
+                    full.equivalent[p][0].to_bits(),
+                    "pair {p}"
+                );
+            } else {
+                assert_eq!(plus[p], -1.0, "pair {p}");
+            }
+        }
+        assert!(
+            existing < np && positive > np / 4,
+            "{existing} {positive} of {np}"
+        );
+    }
 
     #[test]
     fn equivalent_strains_by_hand() {
