@@ -494,7 +494,7 @@ mod tests {
             field: &field,
         };
         let np = lattice.pairs.len();
-        assert!(np > 2 * BLOCK && np % BLOCK != 0, "{np} pairs");
+        assert!(np > 2 * BLOCK && !np.is_multiple_of(BLOCK), "{np} pairs");
         let full = PairField::evaluate(inputs);
         let mut plus = Vec::new();
         peak_equivalent_strains_into(inputs, &mut plus);
