@@ -33,6 +33,16 @@ pub struct PairGeometry {
     /// `σ_nn·A = -w[0]·(N1, T1, N2, T2)`, `σ_nt·A = -w[1]·(N1, T1, N2, T2)`
     /// (A = d t the cut's area) and `tr ε = w[2]·(dn1, dt1, dn2, dt2)`.
     weights: Vec<[[f64; 4]; 3]>,
+    /// Each contact's pairs, for [`Self::mean_of_existing`].
+    slots: Vec<PairSlots>,
+}
+
+/// A contact's pairs, at most four, in the order of [`Lattice::pairs_of`],
+/// padded with its first, and how many there are.
+#[derive(Copy, Clone, Debug, Default)]
+struct PairSlots {
+    pairs: [u32; 4],
+    count: u32,
 }
 
 impl PairGeometry {
@@ -47,7 +57,20 @@ impl PairGeometry {
             cut_normal: Vec::with_capacity(pairs.len()),
             normals: Vec::with_capacity(pairs.len()),
             weights: Vec::with_capacity(pairs.len()),
+            slots: Vec::with_capacity(cs.len()),
         };
+        for c in 0..cs.len() {
+            let of = lattice.pairs_of(ContactId::from_usize(c));
+            assert!(of.len() <= 4, "a contact lies in at most four pairs");
+            let mut slot = PairSlots {
+                pairs: [of.first().map_or(0, |p| p.idx() as u32); 4],
+                count: of.len() as u32,
+            };
+            for (k, p) in of.iter().enumerate() {
+                slot.pairs[k] = p.idx() as u32;
+            }
+            out.slots.push(slot);
+        }
         for (k, [c1, c2]) in pairs.apex.iter().zip(&pairs.contacts) {
             let (n1, n2) = (cs.normal(*c1), cs.normal(*c2));
             out.normals.push([n1[0], n1[1], n2[0], n2[1]]);
@@ -85,6 +108,30 @@ impl PairGeometry {
             out.weights.push(w);
         }
         out
+    }
+}
+
+impl PairGeometry {
+    /// The mean of the values `value[p] >= 0` over the pairs `p` of contact
+    /// `c` (0 when there is none): [`mean_over_pairs`] with `Some` where the
+    /// value is not negative, bit for bit, reading the pairs' four slots
+    /// without a branch (a skipped pair adds +0, which leaves the sum of
+    /// values ≥ 0 as it is).
+    #[inline]
+    pub fn mean_of_existing(&self, c: usize, value: &[f64]) -> f64 {
+        let PairSlots { pairs, count } = self.slots[c];
+        let (mut sum, mut n) = (0.0, 0u32);
+        for (k, &p) in pairs.iter().enumerate() {
+            let v = value[p as usize];
+            let counted = (k as u32) < count && v >= 0.0;
+            sum += if counted { v } else { 0.0 };
+            n += u32::from(counted);
+        }
+        if n > 0 {
+            sum / f64::from(n)
+        } else {
+            0.0
+        }
     }
 }
 

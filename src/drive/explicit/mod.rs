@@ -21,11 +21,8 @@ use serde::{Deserialize, Serialize};
 use crate::drive::error::RunError;
 use crate::drive::quasi_static::solve_peak;
 use crate::drive::stepper::{Advance, Events, Resolved, StepRequest, Stepper};
-use crate::lattice::ids::ContactId;
 use crate::laws::damage::Anchor;
-use crate::laws::pairs::{
-    mean_over_pairs, peak_equivalent_strains_into, ContactStrains, PairField,
-};
+use crate::laws::pairs::{peak_equivalent_strains_into, ContactStrains, PairField};
 use crate::model::boundary::{head_reaction, Control, DofMap, Head};
 use crate::model::schedule::Load;
 use crate::model::state::{DamageState, RESIDUAL_STIFFNESS};
@@ -154,11 +151,7 @@ impl DamageTracker {
                 &mut self.factors,
                 &mut self.anchors,
                 grow,
-                |c| {
-                    mean_over_pairs(lattice, ContactId::from_usize(c), |p| {
-                        (e[p] >= 0.0).then_some(e[p])
-                    })
-                },
+                |c| model.pair_geometry.mean_of_existing(c, e),
             );
             self.pair_plus = pair_plus;
         }
@@ -202,39 +195,51 @@ fn grow_damage(
     // The aggregates' own law and its series, where they have one.
     let phase = model.phase_law.as_ref().map(|p| (p, p.l2r.near_anchor()));
     let size = crate::parallel::share(previous.len(), 512);
-    state
-        .y
-        .par_iter_mut()
-        .zip(state.damage.par_iter_mut())
-        .zip(previous.par_iter_mut())
-        .zip(factors.par_iter_mut())
-        .zip(anchors.par_iter_mut())
-        .zip(state.broken.par_iter())
+    let DamageState {
+        y, damage, broken, ..
+    } = state;
+    let broken: &[bool] = broken;
+    y.par_chunks_mut(size)
+        .zip(damage.par_chunks_mut(size))
+        .zip(previous.par_chunks_mut(size))
+        .zip(factors.par_chunks_mut(size))
+        .zip(anchors.par_chunks_mut(size))
         .enumerate()
-        .with_min_len(size)
-        .for_each(|(c, (((((y, d), prev), factor), anchor), broken))| {
-            let (l2r, near) = match &phase {
-                Some((p, series)) if p.contacts[c] => (&p.l2r, series),
-                _ => (&model.l2r, &near),
-            };
-            let e = l2r.strain_power(plus(c));
-            if grow && !*broken && *d < 1.0 && e > *prev && model.specimen.damages(c) {
-                *y += match &model.factors.damage_c {
-                    None => l2r.rise_of_powers(*prev, e),
-                    Some(f) => f[c] * l2r.rise_of_powers(*prev, e),
+        .for_each(|(k, ((((y, d), prev), factor), anchor))| {
+            // The work item's slices at one length: no bounds checks.
+            let (lo, n) = (k * size, y.len());
+            let (d, prev, factor, anchor) = (
+                &mut d[..n],
+                &mut prev[..n],
+                &mut factor[..n],
+                &mut anchor[..n],
+            );
+            let broken = &broken[lo..lo + n];
+            for l in 0..n {
+                let c = lo + l;
+                let (l2r, near) = match &phase {
+                    Some((p, series)) if p.contacts[c] => (&p.l2r, series),
+                    _ => (&model.l2r, &near),
                 };
-                *d = anchor.damage_at(near, l2r, *y);
+                let e = l2r.strain_power(plus(c));
+                if grow && !broken[l] && d[l] < 1.0 && e > prev[l] && model.specimen.damages(c) {
+                    y[l] += match &model.factors.damage_c {
+                        None => l2r.rise_of_powers(prev[l], e),
+                        Some(f) => f[c] * l2r.rise_of_powers(prev[l], e),
+                    };
+                    d[l] = anchor[l].damage_at(near, l2r, y[l]);
+                }
+                prev[l] = e;
+                let intact = if broken[l] {
+                    0.0
+                } else {
+                    (1.0 - d[l]).max(RESIDUAL_STIFFNESS)
+                };
+                factor[l] = match &model.factors.young {
+                    None => intact,
+                    Some(f) => f[c] * intact,
+                };
             }
-            *prev = e;
-            let intact = if *broken {
-                0.0
-            } else {
-                (1.0 - *d).max(RESIDUAL_STIFFNESS)
-            };
-            *factor = match &model.factors.young {
-                None => intact,
-                Some(f) => f[c] * intact,
-            };
         });
 }
 
