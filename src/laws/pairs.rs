@@ -254,11 +254,11 @@ impl PairConstants {
 /// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
 /// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
 /// `field` (eqs. 7-10): the one formula of the pair stresses, in two parts
-/// ([`linear_forms`], [`finish_stress`]).
+/// ([`ContactValues::linear_forms`], [`finish_stress`]).
 #[inline]
 fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2, f64) {
     let pair = inputs.lattice.pairs.contacts[p];
-    let forms = linear_forms(inputs, pair, &inputs.geometry.weights[p]);
+    let forms = ContactValues::of(inputs).linear_forms(pair, &inputs.geometry.weights[p]);
     (finish_stress(constants, forms), forms[3])
 }
 
@@ -296,11 +296,10 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     let constants = PairConstants::of(&inputs);
     let size = share(out.len(), 1024);
     out.par_chunks_mut(size).enumerate().for_each(|(k, chunk)| {
+        let mut forms = PairForms::new();
         for (b, block) in chunk.chunks_mut(BLOCK).enumerate() {
-            simd::dispatch(|| {
-                let forms = PairForms::gather(&inputs, k * size + b * BLOCK, block.len());
-                forms.peak_equivalent_into(constants, inputs.elastic.young, block);
-            });
+            forms.gather(&inputs, k * size + b * BLOCK, block.len());
+            simd::dispatch(|| forms.peak_equivalent_into(constants, inputs.elastic.young, block));
         }
     });
 }
@@ -321,28 +320,34 @@ struct PairForms {
 }
 
 impl PairForms {
-    /// The forms of the `len` pairs from `first`.
-    #[inline(always)]
-    fn gather(inputs: &PairInputs, first: usize, len: usize) -> Self {
-        let mut out = Self {
-            len,
+    /// Empty buffers, filled by [`Self::gather`].
+    fn new() -> Self {
+        Self {
+            len: 0,
             normal: [0.0; BLOCK],
             shear: [0.0; BLOCK],
             trace: [0.0; BLOCK],
             damage: [0.0; BLOCK],
             exists: [false; BLOCK],
-        };
+        }
+    }
+
+    /// The forms of the `len` pairs from `first`.
+    #[inline(always)]
+    fn gather(&mut self, inputs: &PairInputs, first: usize, len: usize) {
+        self.len = len;
+        let out = self;
         let pairs = &inputs.lattice.pairs.contacts[first..first + len];
         let weights = &inputs.geometry.weights[first..first + len];
+        let values = ContactValues::of(inputs);
         for (l, (pair, w)) in pairs.iter().zip(weights).enumerate() {
-            let f = linear_forms(inputs, *pair, w);
+            let f = values.linear_forms(*pair, w);
             out.normal[l] = f[0];
             out.shear[l] = f[1];
             out.trace[l] = f[2];
             out.damage[l] = f[3];
-            out.exists[l] = !inputs.broken[pair[0].idx()] && !inputs.broken[pair[1].idx()];
+            out.exists[l] = values.exists(*pair);
         }
-        out
     }
 
     /// `ε̄⁺` of each pair into `out` (-1 where it does not exist).
@@ -359,31 +364,71 @@ impl PairForms {
     }
 }
 
-/// The pair `[c1, c2]`'s linear forms of its contacts' forces and moves by
-/// its `weights`, and its mean damage: `[Σ w_nn·(N, T), Σ w_nt·(N, T),
-/// Σ w_tr·(δn, δt), D_pair]`.
-#[inline(always)]
-fn linear_forms(inputs: &PairInputs, pair: [ContactId; 2], weights: &[[f64; 4]; 3]) -> [f64; 4] {
-    let PairInputs { damage, field, .. } = *inputs;
-    let [c1, c2] = pair.map(ContactId::idx);
-    let [wn, wt, wtr] = weights;
-    let forces = [
-        field.normal[c1],
-        field.shear[c1],
-        field.normal[c2],
-        field.shear[c2],
-    ];
-    let moves = [field.dn[c1], field.dt[c1], field.dn[c2], field.dt[c2]];
-    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-    [
-        form(wn, &forces),
-        form(wt, &forces),
-        form(wtr, &moves),
-        0.5 * (damage[c1] + damage[c2]),
-    ]
+/// The contacts' values the pair stresses read, as slices of one length
+/// (so that an index is checked once for all of them).
+#[derive(Copy, Clone)]
+struct ContactValues<'a> {
+    normal: &'a [f64],
+    shear: &'a [f64],
+    dn: &'a [f64],
+    dt: &'a [f64],
+    damage: &'a [f64],
+    broken: &'a [bool],
 }
 
-/// The stress (cut frame, Pa) of a pair from its [`linear_forms`].
+impl<'a> ContactValues<'a> {
+    #[inline(always)]
+    fn of(inputs: &PairInputs<'a>) -> Self {
+        let PairInputs {
+            damage,
+            broken,
+            field,
+            ..
+        } = *inputs;
+        let n = field.normal.len();
+        Self {
+            normal: &field.normal[..n],
+            shear: &field.shear[..n],
+            dn: &field.dn[..n],
+            dt: &field.dt[..n],
+            damage: &damage[..n],
+            broken: &broken[..n],
+        }
+    }
+
+    /// The pair `[c1, c2]`'s linear forms of its contacts' forces and moves
+    /// by its `weights`, and its mean damage: `[Σ w_nn·(N, T), Σ w_nt·(N, T),
+    /// Σ w_tr·(δn, δt), D_pair]`.
+    #[inline(always)]
+    fn linear_forms(&self, pair: [ContactId; 2], weights: &[[f64; 4]; 3]) -> [f64; 4] {
+        let [c1, c2] = pair.map(ContactId::idx);
+        let [wn, wt, wtr] = weights;
+        let forces = [
+            self.normal[c1],
+            self.shear[c1],
+            self.normal[c2],
+            self.shear[c2],
+        ];
+        let moves = [self.dn[c1], self.dt[c1], self.dn[c2], self.dt[c2]];
+        let form =
+            |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
+        [
+            form(wn, &forces),
+            form(wt, &forces),
+            form(wtr, &moves),
+            0.5 * (self.damage[c1] + self.damage[c2]),
+        ]
+    }
+
+    /// Whether neither contact of `pair` is broken.
+    #[inline(always)]
+    fn exists(&self, pair: [ContactId; 2]) -> bool {
+        !self.broken[pair[0].idx()] && !self.broken[pair[1].idx()]
+    }
+}
+
+/// The stress (cut frame, Pa) of a pair from its
+/// [`ContactValues::linear_forms`].
 #[inline(always)]
 fn finish_stress(constants: PairConstants, [normal, shear, trace, d_pair]: [f64; 4]) -> Sym2 {
     let PairConstants { area, bulk } = constants;
