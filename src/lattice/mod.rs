@@ -134,7 +134,10 @@ impl Contacts {
 }
 
 /// Contact pairs (struct-of-arrays): apex particle `k` and its two contacts
-/// `k-i`, `k-j` of one lattice triangle (SPEC §2). Each triangle has three.
+/// `k-i`, `k-j` of one lattice triangle (SPEC §2). Each triangle has three,
+/// stored one after the other: for the triangle `(a, b, c)` with contacts
+/// `ab`, `bc`, `ca`, the pairs `[ab, ca]` (apex a), `[ab, bc]` (b) and
+/// `[bc, ca]` (c).
 #[derive(Clone, Debug, Default)]
 pub struct Pairs {
     /// Apex particle.

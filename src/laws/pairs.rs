@@ -59,6 +59,14 @@ impl PairGeometry {
             weights: Vec::with_capacity(pairs.len()),
             slots: Vec::with_capacity(cs.len()),
         };
+        assert!(
+            pairs.contacts.len().is_multiple_of(3)
+                && pairs.contacts.chunks_exact(3).all(|t| {
+                    let [ab, ca] = t[0];
+                    t[1][0] == ab && t[1][1] == t[2][0] && t[2][1] == ca
+                }),
+            "the lattice's pairs come in threes, one triangle each"
+        );
         for c in 0..cs.len() {
             let of = lattice.pairs_of(ContactId::from_usize(c));
             assert!(of.len() <= 4, "a contact lies in at most four pairs");
@@ -254,7 +262,7 @@ impl PairConstants {
 /// Stress (Pa) of pair `p` in its cut frame — a [`Sym2`] with `xx = σ_nn`,
 /// `yy = σ_tt`, `xy = σ_nt` — and its mean damage, for the contact field
 /// `field` (eqs. 7-10): the one formula of the pair stresses, in two parts
-/// ([`ContactValues::linear_forms`], [`finish_stress`]).
+/// ([`linear_forms`], [`finish_stress`]).
 #[inline]
 fn pair_stress(inputs: &PairInputs, constants: PairConstants, p: usize) -> (Sym2, f64) {
     let pair = inputs.lattice.pairs.contacts[p];
@@ -294,7 +302,9 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     use rayon::prelude::*;
     out.resize(inputs.lattice.pairs.len(), 0.0);
     let constants = PairConstants::of(&inputs);
-    let size = share(out.len(), 1024);
+    // Work items of whole blocks, so that every block but the last holds
+    // whole triangles.
+    let size = share(out.len(), 1024).next_multiple_of(BLOCK);
     out.par_chunks_mut(size).enumerate().for_each(|(k, chunk)| {
         let mut forms = PairForms::new();
         for (b, block) in chunk.chunks_mut(BLOCK).enumerate() {
@@ -304,8 +314,8 @@ pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     });
 }
 
-/// Pairs a block of [`peak_equivalent_strains_into`].
-const BLOCK: usize = 128;
+/// Pairs a block of [`peak_equivalent_strains_into`] (whole triangles).
+const BLOCK: usize = 126;
 
 /// A block of pairs' linear forms of their contacts' values (see
 /// [`PairGeometry::weights`]): `Σ w_nn·(N, T)`, `Σ w_nt·(N, T)`,
@@ -332,7 +342,7 @@ impl PairForms {
         }
     }
 
-    /// The forms of the `len` pairs from `first`.
+    /// The forms of the `len` pairs from `first`, whole triangles.
     #[inline(always)]
     fn gather(&mut self, inputs: &PairInputs, first: usize, len: usize) {
         self.len = len;
@@ -340,13 +350,38 @@ impl PairForms {
         let pairs = &inputs.lattice.pairs.contacts[first..first + len];
         let weights = &inputs.geometry.weights[first..first + len];
         let values = ContactValues::of(inputs);
-        for (l, (pair, w)) in pairs.iter().zip(weights).enumerate() {
-            let f = values.linear_forms(*pair, w);
+        let mut put = |l: usize, f: [f64; 4], exists: bool| {
             out.normal[l] = f[0];
             out.shear[l] = f[1];
             out.trace[l] = f[2];
             out.damage[l] = f[3];
-            out.exists[l] = values.exists(*pair);
+            out.exists[l] = exists;
+        };
+        // Each contact of a triangle read once for its three pairs.
+        debug_assert!(
+            first.is_multiple_of(3) && len.is_multiple_of(3),
+            "blocks of whole triangles"
+        );
+        let triangles = pairs.chunks_exact(3).zip(weights.chunks_exact(3));
+        for (t, (tri, w)) in triangles.enumerate() {
+            let (ab, ab_broken) = values.record(tri[0][0]);
+            let (bc, bc_broken) = values.record(tri[1][1]);
+            let (ca, ca_broken) = values.record(tri[0][1]);
+            put(
+                3 * t,
+                linear_forms(&ab, &ca, &w[0]),
+                !ab_broken && !ca_broken,
+            );
+            put(
+                3 * t + 1,
+                linear_forms(&ab, &bc, &w[1]),
+                !ab_broken && !bc_broken,
+            );
+            put(
+                3 * t + 2,
+                linear_forms(&bc, &ca, &w[2]),
+                !bc_broken && !ca_broken,
+            );
         }
     }
 
@@ -396,39 +431,50 @@ impl<'a> ContactValues<'a> {
         }
     }
 
-    /// The pair `[c1, c2]`'s linear forms of its contacts' forces and moves
-    /// by its `weights`, and its mean damage: `[Σ w_nn·(N, T), Σ w_nt·(N, T),
-    /// Σ w_tr·(δn, δt), D_pair]`.
+    /// Contact `c`'s `(N, T, δn, δt, D)` and whether it is broken.
     #[inline(always)]
-    fn linear_forms(&self, pair: [ContactId; 2], weights: &[[f64; 4]; 3]) -> [f64; 4] {
-        let [c1, c2] = pair.map(ContactId::idx);
-        let [wn, wt, wtr] = weights;
-        let forces = [
-            self.normal[c1],
-            self.shear[c1],
-            self.normal[c2],
-            self.shear[c2],
-        ];
-        let moves = [self.dn[c1], self.dt[c1], self.dn[c2], self.dt[c2]];
-        let form =
-            |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
-        [
-            form(wn, &forces),
-            form(wt, &forces),
-            form(wtr, &moves),
-            0.5 * (self.damage[c1] + self.damage[c2]),
-        ]
+    fn record(&self, c: ContactId) -> (ContactRecord, bool) {
+        let c = c.idx();
+        (
+            [
+                self.normal[c],
+                self.shear[c],
+                self.dn[c],
+                self.dt[c],
+                self.damage[c],
+            ],
+            self.broken[c],
+        )
     }
 
-    /// Whether neither contact of `pair` is broken.
+    /// The pair `[c1, c2]`'s [`linear_forms`].
     #[inline(always)]
-    fn exists(&self, pair: [ContactId; 2]) -> bool {
-        !self.broken[pair[0].idx()] && !self.broken[pair[1].idx()]
+    fn linear_forms(&self, pair: [ContactId; 2], weights: &[[f64; 4]; 3]) -> [f64; 4] {
+        linear_forms(&self.record(pair[0]).0, &self.record(pair[1]).0, weights)
     }
 }
 
-/// The stress (cut frame, Pa) of a pair from its
-/// [`ContactValues::linear_forms`].
+/// A contact's `(N, T, δn, δt, D)`.
+type ContactRecord = [f64; 5];
+
+/// The linear forms of a pair whose contacts have the records `r1`, `r2`
+/// by its `weights`, and its mean damage: `[Σ w_nn·(N, T), Σ w_nt·(N, T),
+/// Σ w_tr·(δn, δt), D_pair]`.
+#[inline(always)]
+fn linear_forms(r1: &ContactRecord, r2: &ContactRecord, weights: &[[f64; 4]; 3]) -> [f64; 4] {
+    let [wn, wt, wtr] = weights;
+    let forces = [r1[0], r1[1], r2[0], r2[1]];
+    let moves = [r1[2], r1[3], r2[2], r2[3]];
+    let form = |w: &[f64; 4], x: &[f64; 4]| w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + w[3] * x[3];
+    [
+        form(wn, &forces),
+        form(wt, &forces),
+        form(wtr, &moves),
+        0.5 * (r1[4] + r2[4]),
+    ]
+}
+
+/// The stress (cut frame, Pa) of a pair from its [`linear_forms`].
 #[inline(always)]
 fn finish_stress(constants: PairConstants, [normal, shear, trace, d_pair]: [f64; 4]) -> Sym2 {
     let PairConstants { area, bulk } = constants;
