@@ -1,20 +1,26 @@
-//! The explicit mode's damage schedule (`solver.strain_tolerance`): the pair
-//! strains and the damage are evaluated at the steps where a contact's
-//! spring force `kn |Δδn| + kt |Δδt|` has moved by more than the tolerance
-//! times the largest of the reference peak since the last evaluation, at
-//! the turns of the load (the step after each extremum of |λ|) and at every
-//! peak of the history, instead of at every step.
+//! The explicit mode's damage schedule (`solver.strain_tolerance` = t): the
+//! pair strains and the damage are evaluated at the steps where some
+//! contact's tensile spring force `kn <δn>+ + kt |δt|` has risen by more than
+//! t times the largest spring force of the reference peak since the last
+//! evaluation, or its spring force has moved (`kn |Δδn| + kt |Δδt|`, either
+//! way) by more than [`FALL_FACTOR`] times that; at the turns of the load
+//! (the step after each extremum of |λ|); and at every peak of the history.
 //!
-//! What it bounds: between two evaluations no contact's spring force moves
-//! by more than the tolerance times the reference's largest, so the pair
-//! stresses, which are linear in those forces, and the equivalent strains
-//! move by a like fraction; the Y of a rise of ε̄ is exact at the
-//! evaluations (it depends on the end points of a monotone rise only), and
-//! the load's own extrema are evaluated. What it leaves: the stiffness of a
-//! contact is that of its D at the last evaluation, so where D feeds back on
-//! ε̄ (a contact near failure) the damage lags by up to one interval, and a
-//! rise and fall of ε̄ smaller than the interval's movement (a wave) is not
-//! counted. docs/model.md gives the measured effect of both.
+//! What it bounds: between two evaluations no contact's tensile force rises
+//! by more than t times the reference's largest force, and no contact's force
+//! moves by more than [`FALL_FACTOR`] t times it. The pair stresses are
+//! linear in those forces, so the equivalent strains move by a like
+//! fraction. Damage grows only where a contact's ε̄⁺ rises, which it does
+//! with the contact's tension and shear: the rises, which give the Y and
+//! change the stiffness, are followed at t. The falls give neither; they
+//! only set the valley from which the next rise counts, so they are followed
+//! at the coarser bound. The Y of a monotone rise of ε̄ is exact at the
+//! evaluations (it depends on its end points only), and the load's own
+//! extrema are evaluated. What it leaves: the stiffness of a contact is that
+//! of its D at the last evaluation, so where D feeds back on ε̄ (a contact
+//! near failure) the damage lags by up to one interval, and a rise and fall
+//! of ε̄ smaller than the interval's movement (a wave) is not counted.
+//! docs/model.md gives the measured effect of both.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -45,18 +51,34 @@ impl Turns {
     }
 }
 
-/// The measure of a contact's deformation `(δn, δt)` the schedule uses:
-/// its undamaged spring force `kn |δn| + kt |δt|`, N.
+/// How far, as a multiple of the threshold, a contact's spring force may
+/// move (either way) between evaluations, where its tensile force may rise
+/// by the threshold.
+pub const FALL_FACTOR: f64 = 10.0;
+
+/// The undamaged spring force `kn |δn| + kt |δt|` of a contact's
+/// deformation `(δn, δt)`, N.
 #[inline]
 fn spring_force(model: &Model, dn: f64, dt: f64) -> f64 {
     model.law.springs.kn * dn.abs() + model.law.springs.kt * dt.abs()
 }
 
+/// Whether a contact at `(δn, δt)`, evaluated last at `(δn0, δt0)`, is due
+/// with springs `(kn, kt)` and threshold `limit` (N): its tensile force
+/// `kn <δn>+ + kt |δt|` rose by more than `limit`, or its spring force moved
+/// by more than [`FALL_FACTOR`] times it.
+#[inline]
+fn is_moved([kn, kt]: [f64; 2], limit: f64, [dn0, dt0]: [f64; 2], [dn, dt]: [f64; 2]) -> bool {
+    let tensile = |n: f64, t: f64| kn * n.max(0.0) + kt * t.abs();
+    tensile(dn, dt) - tensile(dn0, dt0) > limit
+        || kn * (dn - dn0).abs() + kt * (dt - dt0).abs() > FALL_FACTOR * limit
+}
+
 /// See the module documentation.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct DamageSchedule {
-    /// The spring force by which a contact moves before the next
-    /// evaluation, N.
+    /// The tensile force by which a contact rises before the next
+    /// evaluation, N ([`FALL_FACTOR`] times it: its spring force moves).
     threshold: f64,
     /// Each contact's normal and tangential displacement at the last
     /// evaluation, m (empty before the first).
@@ -87,8 +109,8 @@ impl DamageSchedule {
         }
     }
 
-    /// Whether a contact's spring force in `field` moved by more than the
-    /// threshold since the last evaluation (always before the first).
+    /// Whether a contact of `field` is due (see the module documentation)
+    /// since the last evaluation (always before the first).
     pub fn is_due(&self, model: &Model, field: &ContactField) -> bool {
         let Some(moved) = self.watch(model) else {
             return true;
@@ -114,8 +136,8 @@ impl DamageSchedule {
         if dn0.is_empty() {
             return None;
         }
-        let limit = self.threshold;
-        Some(move |c: usize, n: f64, t: f64| spring_force(model, n - dn0[c], t - dt0[c]) > limit)
+        let (limit, springs) = (self.threshold, [model.law.springs.kn, model.law.springs.kt]);
+        Some(move |c: usize, n: f64, t: f64| is_moved(springs, limit, [dn0[c], dt0[c]], [n, t]))
     }
 
     /// The damage was evaluated on `field`.
@@ -134,6 +156,26 @@ impl DamageSchedule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_contact_is_due_when_its_tension_rises_by_the_threshold_or_it_moves_by_ten() {
+        // kn = 2, kt = 1 N/m, threshold 1 N, evaluated at (δn, δt) = (1, 1) m:
+        // its tensile force there is 2·1 + 1·1 = 3 N.
+        let due = |dn: f64, dt: f64| is_moved([2.0, 1.0], 1.0, [1.0, 1.0], [dn, dt]);
+        // Rises: the tensile force 3 → 4.2 (normal), 3 → 4.5 (shear) are due;
+        // 3 → 3.8 is not.
+        assert!(due(1.6, 1.0));
+        assert!(due(1.0, -2.5));
+        assert!(!due(1.4, 1.0));
+        // Falls and compression: tensile force 3 → 0, the spring force moves
+        // 2·4 + 1·1 = 9 N < 10 N: not due; by 2·5.2 + 0 = 10.4 N: due.
+        assert!(!due(-3.0, 0.0));
+        assert!(due(-4.2, 1.0));
+        // Only the positive part of δn counts as tension: from -1 to -4 the
+        // tensile force stays 1 N and the force moves 6 N.
+        assert!(!is_moved([2.0, 1.0], 1.0, [-1.0, 1.0], [-4.0, 1.0]));
+        assert_eq!(FALL_FACTOR, 10.0);
+    }
 
     #[test]
     fn the_turns_are_the_ticks_after_each_extremum_of_the_magnitude() {
