@@ -111,3 +111,25 @@ fn the_delta_k_follows_the_within_cycle_scheme_unless_set() {
     let uncracked = std::fs::read_to_string("cases/uncracked_plate.toml").unwrap();
     assert_eq!(Case::from_toml(&uncracked).unwrap().delta_k(), None);
 }
+
+#[test]
+fn an_explicit_case_without_interval_or_tolerance_gets_the_schedules_default() {
+    use demfat::case::Case;
+    use demfat::drive::explicit::schedule::DEFAULT_TOLERANCE;
+    let text = std::fs::read_to_string("cases/explicit_small_plate.toml").unwrap();
+    assert!(text.contains("damage_interval = 1 "));
+    let with = |line: &str| {
+        let case = Case::from_toml(&text.replace("damage_interval = 1 ", line)).unwrap();
+        (case.solver.strain_tolerance, case.solver.damage_interval)
+    };
+    assert_eq!(with("damage_interval = 1 "), (None, 1));
+    assert_eq!(with("damage_interval = 4 "), (None, 4));
+    assert_eq!(with("strain_tolerance = 0.003 "), (Some(0.003), 1));
+    assert_eq!(with("# no damage key "), (Some(DEFAULT_TOLERANCE), 1));
+    // A quasi-static case has none.
+    let uncracked = std::fs::read_to_string("cases/uncracked_plate.toml").unwrap();
+    assert_eq!(
+        Case::from_toml(&uncracked).unwrap().solver.strain_tolerance,
+        None
+    );
+}

@@ -92,9 +92,10 @@ pub struct Solver {
     pub damping: Option<f64>,
     /// Explicit: damage evaluated every this many steps (default 1).
     pub damage_interval: u64,
-    /// Explicit: damage evaluated where a contact's spring force has moved
-    /// by more than this fraction of the largest at the reference peak
-    /// since the last evaluation (None: every `damage_interval` steps).
+    /// Explicit: the damage schedule's tolerance
+    /// ([`crate::drive::explicit::schedule`]; None: every `damage_interval`
+    /// steps). An explicit case with neither key gets
+    /// [`crate::drive::explicit::schedule::DEFAULT_TOLERANCE`].
     pub strain_tolerance: Option<f64>,
     /// Quasi-static: factorisation updates (the default), a refactorisation
     /// at every solve, or reuse of older factors.
@@ -387,7 +388,12 @@ impl Case {
         let strain_tolerance = s
             .strain_tolerance
             .map(|t| in_open_unit("solver.strain_tolerance", t))
-            .transpose()?;
+            .transpose()?
+            .or_else(|| {
+                // An explicit run with neither key: the schedule's default.
+                (s.kind == SolverKind::Explicit && s.damage_interval.is_none())
+                    .then_some(crate::drive::explicit::schedule::DEFAULT_TOLERANCE)
+            });
         if strain_tolerance.is_some() && s.damage_interval.is_some() {
             return Err(CaseError(
                 "keys 'solver.strain_tolerance' and 'solver.damage_interval' exclude each other: keep one".into(),

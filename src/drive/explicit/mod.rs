@@ -8,8 +8,8 @@
 //! (SPEC §7); the crack rules run there, on the same per-cycle states as in
 //! the quasi-static mode, and with [`ExplicitSettings::rules_within`] also
 //! at the damage evaluation where a contact reaches D = 1. With a strain
-//! tolerance the damage is evaluated on the schedule of [`schedule`]
-//! instead of every `damage_interval` steps.
+//! tolerance (a case's default) the damage is evaluated on the schedule of
+//! [`schedule`] instead of every `damage_interval` steps.
 
 pub mod integrator;
 pub mod schedule;

@@ -51,6 +51,12 @@ impl Turns {
     }
 }
 
+/// The tolerance of an explicit case that gives neither
+/// `solver.strain_tolerance` nor `solver.damage_interval`: on the bundled
+/// small plate it keeps the largest D within 0.5 % of every step up to the
+/// cycle before failure (docs/model.md).
+pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+
 /// How far, as a multiple of the threshold, a contact's spring force may
 /// move (either way) between evaluations, where its tensile force may rise
 /// by the threshold.
