@@ -362,7 +362,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
     }
     let every = case.output.checkpoint_every;
     let interval = std::time::Duration::from_secs_f64(case.output.checkpoint_seconds);
-    let (result, solver) = match case.solver.kind {
+    let (result, solver, schedule) = match case.solver.kind {
         SolverKind::Quasistatic => {
             let resume = match resume {
                 Some(Saved::QuasiStatic(cp)) => Some(*cp),
@@ -389,7 +389,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
                 checkpoints,
                 resume,
             )?;
-            (result, stepper.solver)
+            (result, stepper.solver, None)
         }
         SolverKind::Explicit => {
             let resume = match resume {
@@ -417,7 +417,8 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
                 checkpoints,
                 resume,
             )?;
-            (result, stepper.solver)
+            let schedule = stepper.damage_evaluations();
+            (result, stepper.solver, schedule)
         }
     };
     drop(observers);
@@ -434,18 +435,36 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
         }
     }
     if let Some(dir) = opts.out {
-        write_summary(&dir.join("summary.json"), case, &model, &solver, &result)?;
+        let summary = Summary {
+            case,
+            model: &model,
+            solver: &solver,
+            result: &result,
+            schedule,
+        };
+        write_summary(&dir.join("summary.json"), summary)?;
     }
     Ok((model, result))
 }
 
-fn write_summary(
-    path: &Path,
-    case: &Case,
-    model: &Model,
-    solver: &QuasiStatic,
-    result: &RunResult,
-) -> std::io::Result<()> {
+/// What `summary.json` reports of a run.
+struct Summary<'a> {
+    case: &'a Case,
+    model: &'a Model,
+    solver: &'a QuasiStatic,
+    result: &'a RunResult,
+    /// Explicit, on the damage schedule: its evaluations and the steps.
+    schedule: Option<(u64, u64)>,
+}
+
+fn write_summary(path: &Path, summary: Summary) -> std::io::Result<()> {
+    let Summary {
+        case,
+        model,
+        solver,
+        result,
+        schedule,
+    } = summary;
     let life_ratio = case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
     let columns: serde_json::Map<String, serde_json::Value> = history_columns(case)
         .into_iter()
@@ -487,6 +506,10 @@ fn write_summary(
         "elastic_release_solves": result.release_solves,
         "time_in_elastic_release_s": result.release_time.as_secs_f64(),
         "time_in_cg_iterations_s": t.iterations.as_secs_f64(),
+        "damage_schedule": schedule.map(|(evaluations, steps)| json!({
+            "evaluations": evaluations,
+            "steps": steps,
+        })),
         "history_columns": columns,
     });
     crate::io::write_atomic(path, &(serde_json::to_string_pretty(&summary)? + "\n"))

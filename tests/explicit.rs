@@ -608,7 +608,7 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     // steps evaluate, so the same bits there too.
     let scheduled = text.replace("damage_interval = 1 ", "strain_tolerance = 0.003 ");
     assert_ne!(scheduled, text);
-    let mut histories = Vec::new();
+    let (mut histories, mut schedules) = (Vec::new(), Vec::new());
     for (name, text, threads) in [
         ("small", &text, "1"),
         ("small", &text, "2"),
@@ -630,9 +630,22 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
             "{summary}"
         );
         histories.push(std::fs::read(out.join("history.csv")).unwrap());
+        // The schedule's evaluations and steps in summary.json (none with
+        // damage every step).
+        let summary: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        let counts = &summary["damage_schedule"];
+        if name == "small" {
+            assert!(counts.is_null(), "{counts}");
+        } else {
+            let (e, n) = (counts["evaluations"].as_u64(), counts["steps"].as_u64());
+            let (e, n) = (e.unwrap(), n.unwrap());
+            assert!(e > 100 && 10 * e < n, "{e} evaluations in {n} steps");
+            schedules.push((e, n));
+        }
     }
     assert_eq!(histories[0], histories[1]);
     assert_eq!(histories[2], histories[3]);
+    assert_eq!(schedules[0], schedules[1]);
     assert_ne!(histories[0], histories[2]);
     std::fs::remove_dir_all(&dir).ok();
 }
