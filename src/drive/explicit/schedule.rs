@@ -63,10 +63,15 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-4;
 pub const FALL_FACTOR: f64 = 10.0;
 
 /// The undamaged spring force `kn |δn| + kt |δt|` of a contact's
-/// deformation `(δn, δt)`, N.
+/// deformation `(δn, δt)` with springs `(kn, kt)`, N.
 #[inline]
-fn spring_force(model: &Model, dn: f64, dt: f64) -> f64 {
-    model.law.springs.kn * dn.abs() + model.law.springs.kt * dt.abs()
+fn spring_force([kn, kt]: [f64; 2], dn: f64, dt: f64) -> f64 {
+    kn * dn.abs() + kt * dt.abs()
+}
+
+/// The springs `(kn, kt)` of `model`'s contact law, N/m.
+fn springs_of(model: &Model) -> [f64; 2] {
+    [model.law.springs.kn, model.law.springs.kt]
 }
 
 /// Whether a contact at `(δn, δt)`, evaluated last at `(δn0, δt0)`, is due
@@ -74,10 +79,10 @@ fn spring_force(model: &Model, dn: f64, dt: f64) -> f64 {
 /// `kn <δn>+ + kt |δt|` rose by more than `limit`, or its spring force moved
 /// by more than [`FALL_FACTOR`] times it.
 #[inline]
-fn is_moved([kn, kt]: [f64; 2], limit: f64, [dn0, dt0]: [f64; 2], [dn, dt]: [f64; 2]) -> bool {
-    let tensile = |n: f64, t: f64| kn * n.max(0.0) + kt * t.abs();
+fn is_moved(springs: [f64; 2], limit: f64, [dn0, dt0]: [f64; 2], [dn, dt]: [f64; 2]) -> bool {
+    let tensile = |n: f64, t: f64| spring_force(springs, n.max(0.0), t);
     tensile(dn, dt) - tensile(dn0, dt0) > limit
-        || kn * (dn - dn0).abs() + kt * (dt - dt0).abs() > FALL_FACTOR * limit
+        || spring_force(springs, dn - dn0, dt - dt0) > FALL_FACTOR * limit
 }
 
 /// See the module documentation.
@@ -105,7 +110,7 @@ impl DamageSchedule {
             .dn
             .iter()
             .zip(&reference.dt)
-            .map(|(&n, &t)| spring_force(model, n, t))
+            .map(|(&n, &t)| spring_force(springs_of(model), n, t))
             .fold(0.0, f64::max);
         Self {
             threshold: tolerance * largest,
@@ -142,7 +147,7 @@ impl DamageSchedule {
         if dn0.is_empty() {
             return None;
         }
-        let (limit, springs) = (self.threshold, [model.law.springs.kn, model.law.springs.kt]);
+        let (limit, springs) = (self.threshold, springs_of(model));
         Some(move |c: usize, n: f64, t: f64| is_moved(springs, limit, [dn0[c], dt0[c]], [n, t]))
     }
 
