@@ -292,12 +292,13 @@ fn pair_strain(lattice: &Lattice, geometry: &PairGeometry, field: &ContactField,
 /// does not exist: what the explicit steps need of [`PairField::evaluate`]
 /// (the same values, bit for bit), without storing strains and stresses.
 ///
-/// Each block of [`BLOCK`] pairs (whole triangles) runs in two loops: the
-/// first reads each triangle's three contacts once and forms its three
-/// pairs' [`linear_forms`]; the second finishes [`pair_stress`] and
-/// [`equivalent_plus`] on those contiguous values, a loop without gathers or
-/// branches that the compiler turns into vector instructions (the same
-/// operations in the same order, so the same bits as one pair at a time).
+/// Each block of 126 pairs (whole triangles) runs in two loops: the first
+/// reads each triangle's three contacts once and forms its three pairs'
+/// linear forms of their forces and moves; the second finishes the stresses
+/// and [`equivalent_plus`] on those contiguous values, a loop without
+/// gathers or branches that the compiler turns into vector instructions
+/// (the same operations in the same order, so the same bits as one pair at
+/// a time).
 pub fn peak_equivalent_strains_into(inputs: PairInputs, out: &mut Vec<f64>) {
     use rayon::prelude::*;
     out.resize(inputs.lattice.pairs.len(), 0.0);
