@@ -6,7 +6,8 @@
 # cycle is a quarter period). Prints a table with the fourth cycle's
 # stiffness ratio and largest D against every step.
 #
-#   benches/explicit_cycle.sh          (TOLERANCES="0.003 0.01" by default)
+#   benches/explicit_cycle.sh          (TOLERANCES="0.0001 0.003" by default:
+#                                      the default tolerance and a coarse one)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=$(mktemp -d)
@@ -24,7 +25,7 @@ row() { # the fourth cycle's row of history.csv: stiffness ratio, largest D
 }
 echo "| damage | s a cycle | stiffness ratio at cycle 4 | largest D at cycle 4 |"
 echo "|---|---|---|---|"
-for t in every ${TOLERANCES:-0.003 0.01}; do
+for t in every ${TOLERANCES:-0.0001 0.003}; do
     line="damage_interval = 1"
     [ "$t" != every ] && line="strain_tolerance = $t"
     two=$(run "$line" 2)
