@@ -1058,3 +1058,42 @@ fn resolved_at_a_fine_tolerance_follows_the_explicit_damage_to_failure() {
     }
     assert!(ex.history[7].failed > 0 && re.history[7].failed > 0);
 }
+
+#[test]
+fn the_schedule_evaluates_every_step_where_the_load_moves_the_forces_in_most_steps() {
+    // The cracked plate at 500 Hz has ~2 800 steps a cycle: at the default
+    // tolerance the load alone makes most steps due, so from cycle 2 on the
+    // schedule evaluates every step.
+    let dir = temp_dir("dense");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
+    )
+    .unwrap()
+    .replace("max_cycles = 112", "max_cycles = 3");
+    let default = text.replace("damage_interval = 1 ", "# no damage key ");
+    assert_ne!(default, text);
+    let path = dir.join("dense.toml");
+    std::fs::write(&path, &default).unwrap();
+    let out = dir.join("out");
+    let run = run_cli_args(&path, &out, &["--threads", "1"]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let counts = &summary["damage_schedule"];
+    let (e, n) = (
+        counts["evaluations"].as_u64().unwrap(),
+        counts["steps"].as_u64().unwrap(),
+    );
+    // Cycles 2 and 3 (2 800 steps each) at every step; cycle 1 (a quarter
+    // period, ~700 steps) on the schedule, which skips a few of its steps.
+    // Watching throughout would skip about a tenth of them all.
+    assert!(
+        n > 6_000 && e + 100 > n && e < n,
+        "{e} evaluations in {n} steps"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

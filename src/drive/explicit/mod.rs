@@ -428,6 +428,9 @@ impl Stepper for ExplicitStepper {
         }
         let peak_step = (load.peak_time(cycle) / settings.dt).round() as u64 + 1;
         let first_step = dynamics.steps;
+        if let Some(s) = tracker.schedule.as_mut() {
+            s.begin_cycle(first_step);
+        }
         let y_start = state.y.clone();
         // The Y each contact lost to resets inside the cycle (its climb is
         // its Y plus that), and the contacts reset.

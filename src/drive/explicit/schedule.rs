@@ -5,6 +5,8 @@
 //! evaluation, or its spring force has moved (`kn |Δδn| + kt |Δδt|`, either
 //! way) by more than [`FALL_FACTOR`] times that; at the turns of the load
 //! (the step after each extremum of |λ|); and at every peak of the history.
+//! After a cycle that evaluated more than [`DENSE_SHARE`] of its steps (few
+//! steps a cycle), every step is evaluated.
 //!
 //! What it bounds: between two evaluations no contact's tensile force rises
 //! by more than t times the reference's largest force, and no contact's force
@@ -57,6 +59,10 @@ impl Turns {
 /// cycle before failure (docs/model.md).
 pub const DEFAULT_TOLERANCE: f64 = 1e-4;
 
+/// The share of a cycle's steps above which the schedule evaluates every
+/// step from the next cycle on.
+pub const DENSE_SHARE: f64 = 0.75;
+
 /// How far, as a multiple of the threshold, a contact's spring force may
 /// move (either way) between evaluations, where its tensile force may rise
 /// by the threshold.
@@ -99,6 +105,13 @@ pub struct DamageSchedule {
     /// Evaluations so far.
     #[serde(default)]
     evaluations: u64,
+    /// Evaluations and steps when the running cycle began.
+    #[serde(default)]
+    cycle_start: (u64, u64),
+    /// Whether every step is evaluated: a cycle evaluated more than
+    /// [`DENSE_SHARE`] of its steps, where watching costs more than it saves.
+    #[serde(default)]
+    dense: bool,
 }
 
 impl DamageSchedule {
@@ -117,6 +130,8 @@ impl DamageSchedule {
             evaluated_at: (Vec::new(), Vec::new()),
             turns: Turns::default(),
             evaluations: 0,
+            cycle_start: (0, 0),
+            dense: false,
         }
     }
 
@@ -144,7 +159,7 @@ impl DamageSchedule {
         model: &'a Model,
     ) -> Option<impl Fn(usize, f64, f64) -> bool + Sync + 'a> {
         let (dn0, dt0) = &self.evaluated_at;
-        if dn0.is_empty() {
+        if dn0.is_empty() || self.dense {
             return None;
         }
         let (limit, springs) = (self.threshold, springs_of(model));
@@ -153,9 +168,29 @@ impl DamageSchedule {
 
     /// The damage was evaluated on `field`.
     pub fn evaluated(&mut self, field: &ContactField) {
-        self.evaluated_at.0.clone_from(&field.dn);
-        self.evaluated_at.1.clone_from(&field.dt);
+        if !self.dense {
+            self.evaluated_at.0.clone_from(&field.dn);
+            self.evaluated_at.1.clone_from(&field.dt);
+        }
         self.evaluations += 1;
+    }
+
+    /// A cycle begins after `steps` steps: when the one before evaluated
+    /// more than [`DENSE_SHARE`] of its steps, every step is evaluated from
+    /// now on (the load alone moves the forces by the threshold in most
+    /// steps: few steps a cycle).
+    pub fn begin_cycle(&mut self, steps: u64) {
+        let (e0, n0) = self.cycle_start;
+        let (evaluated, stepped) = (self.evaluations - e0, steps.saturating_sub(n0));
+        if stepped > 0 && evaluated as f64 > DENSE_SHARE * stepped as f64 {
+            self.dense = true;
+        }
+        self.cycle_start = (self.evaluations, steps);
+    }
+
+    /// Whether every step is evaluated (see [`Self::begin_cycle`]).
+    pub fn is_dense(&self) -> bool {
+        self.dense
     }
 
     /// Evaluations so far.
@@ -186,6 +221,42 @@ mod tests {
         // tensile force stays 1 N and the force moves 6 N.
         assert!(!is_moved([2.0, 1.0], 1.0, [-1.0, 1.0], [-4.0, 1.0]));
         assert_eq!(FALL_FACTOR, 10.0);
+    }
+
+    #[test]
+    fn a_cycle_evaluated_on_most_of_its_steps_makes_the_schedule_dense() {
+        let mut s = DamageSchedule {
+            threshold: 1.0,
+            evaluated_at: (vec![0.0], vec![0.0]),
+            turns: Turns::default(),
+            evaluations: 0,
+            cycle_start: (0, 0),
+            dense: false,
+        };
+        let field = ContactField {
+            dn: vec![1.0],
+            dt: vec![2.0],
+            normal: vec![0.0],
+            shear: vec![0.0],
+        };
+        s.begin_cycle(0);
+        // 75 evaluations in 100 steps: not more than the share.
+        for _ in 0..75 {
+            s.evaluated(&field);
+        }
+        s.begin_cycle(100);
+        assert!(!s.is_dense());
+        assert_eq!(s.evaluated_at, (vec![1.0], vec![2.0]));
+        // 76 in the next 100: dense, and it stays so.
+        for _ in 0..76 {
+            s.evaluated(&field);
+        }
+        s.begin_cycle(200);
+        assert!(s.is_dense());
+        s.begin_cycle(1000);
+        assert!(s.is_dense());
+        assert_eq!(s.evaluations(), 151);
+        assert_eq!(DENSE_SHARE, 0.75);
     }
 
     #[test]
