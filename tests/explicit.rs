@@ -20,6 +20,21 @@ fn bundled(name: &str) -> Case {
     .unwrap()
 }
 
+/// The text of the bundled case file `cases/NAME`.
+fn bundled_text(name: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join(name),
+    )
+    .unwrap()
+}
+
+/// The summary.json of the run written to `out`.
+fn summary_of(out: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("demfat-ex-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -46,11 +61,7 @@ fn stable_step_of_the_article_plate() {
 #[test]
 fn a_time_step_above_the_limit_is_an_input_error() {
     let dir = temp_dir("dt");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_small_plate.toml"),
-    )
-    .unwrap()
-    .replace(
+    let text = bundled_text("explicit_small_plate.toml").replace(
         "damage_interval = 1 ",
         "time_step = 1e-5\ndamage_interval = 1 ",
     );
@@ -384,12 +395,9 @@ fn ctrl_c_stops_an_explicit_run_within_the_cycle() {
     // cycle 1 (exit 130, stop reason "interrupted") instead of finishing it:
     // no row for cycle 1.
     let dir = temp_dir("interrupt");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
-    )
-    .unwrap()
-    .replace("frequency = 500.0", "frequency = 5.0")
-    .replace("max_cycles = 112", "max_cycles = 1");
+    let text = bundled_text("explicit_cracked_plate.toml")
+        .replace("frequency = 500.0", "frequency = 5.0")
+        .replace("max_cycles = 112", "max_cycles = 1");
     let case = dir.join("slow.toml");
     std::fs::write(&case, text).unwrap();
     let out = dir.join("out");
@@ -525,11 +533,8 @@ fn explicit_vtk_tips_follow_the_tip_rule() {
     use demfat::lattice::ids::ContactId;
     use demfat::model::state::DamageState;
     let dir = temp_dir("vtk-tips");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
-    )
-    .unwrap()
-    .replace("max_cycles = 112", "max_cycles = 3")
+    let text = bundled_text("explicit_cracked_plate.toml")
+        .replace("max_cycles = 112", "max_cycles = 3")
         + "\n[output]\nvtk = true\n";
     let path = dir.join("tips.toml");
     std::fs::write(&path, text).unwrap();
@@ -599,11 +604,8 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
     // SPEC §6: deterministic for a given thread count, and the passes have
     // no shared writes, so one and two threads give the same bits.
     let dir = temp_dir("threads");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_small_plate.toml"),
-    )
-    .unwrap()
-    .replace("max_cycles = 6", "max_cycles = 2");
+    let text =
+        bundled_text("explicit_small_plate.toml").replace("max_cycles = 6", "max_cycles = 2");
     // And with the damage schedule: its look at the forces decides which
     // steps evaluate, so the same bits there too.
     let scheduled = text.replace("damage_interval = 1 ", "strain_tolerance = 0.003 ");
@@ -1065,11 +1067,8 @@ fn the_schedule_evaluates_every_step_where_the_load_moves_the_forces_in_most_ste
     // tolerance the load alone makes most steps due, so from cycle 2 on the
     // schedule evaluates every step.
     let dir = temp_dir("dense");
-    let text = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/explicit_cracked_plate.toml"),
-    )
-    .unwrap()
-    .replace("max_cycles = 112", "max_cycles = 3");
+    let text =
+        bundled_text("explicit_cracked_plate.toml").replace("max_cycles = 112", "max_cycles = 3");
     let default = text.replace("damage_interval = 1 ", "# no damage key ");
     assert_ne!(default, text);
     let path = dir.join("dense.toml");
@@ -1081,8 +1080,7 @@ fn the_schedule_evaluates_every_step_where_the_load_moves_the_forces_in_most_ste
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     let counts = &summary["damage_schedule"];
     let (e, n) = (
         counts["evaluations"].as_u64().unwrap(),
