@@ -435,36 +435,22 @@ fn run_in_pool(case: &Case, opts: &RunOptions) -> Result<(Model, RunResult), Fai
         }
     }
     if let Some(dir) = opts.out {
-        let summary = Summary {
-            case,
-            model: &model,
-            solver: &solver,
-            result: &result,
-            schedule,
-        };
-        write_summary(&dir.join("summary.json"), summary)?;
+        let path = dir.join("summary.json");
+        write_summary(&path, case, &model, &solver, &result, schedule)?;
     }
     Ok((model, result))
 }
 
-/// What `summary.json` reports of a run.
-struct Summary<'a> {
-    case: &'a Case,
-    model: &'a Model,
-    solver: &'a QuasiStatic,
-    result: &'a RunResult,
-    /// Explicit, on the damage schedule: its evaluations and the steps.
+/// Writes `summary.json` of a run; `schedule`: an explicit run's damage
+/// evaluations and steps on the damage schedule.
+fn write_summary(
+    path: &Path,
+    case: &Case,
+    model: &Model,
+    solver: &QuasiStatic,
+    result: &RunResult,
     schedule: Option<(u64, u64)>,
-}
-
-fn write_summary(path: &Path, summary: Summary) -> std::io::Result<()> {
-    let Summary {
-        case,
-        model,
-        solver,
-        result,
-        schedule,
-    } = summary;
+) -> std::io::Result<()> {
     let life_ratio = case.stop.stiffness_ratio.unwrap_or(DEFAULT_LIFE_RATIO);
     let columns: serde_json::Map<String, serde_json::Value> = history_columns(case)
         .into_iter()

@@ -117,9 +117,7 @@ impl PairGeometry {
         }
         out
     }
-}
 
-impl PairGeometry {
     /// The mean of the values `value[p] >= 0` over the pairs `p` of contact
     /// `c` (0 when there is none): [`mean_over_pairs`] with `Some` where the
     /// value is not negative, bit for bit, reading the pairs' four slots

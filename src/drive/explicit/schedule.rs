@@ -188,11 +188,6 @@ impl DamageSchedule {
         self.cycle_start = (self.evaluations, steps);
     }
 
-    /// Whether every step is evaluated (see [`Self::begin_cycle`]).
-    pub fn is_dense(&self) -> bool {
-        self.dense
-    }
-
     /// Evaluations so far.
     pub fn evaluations(&self) -> u64 {
         self.evaluations
@@ -245,16 +240,16 @@ mod tests {
             s.evaluated(&field);
         }
         s.begin_cycle(100);
-        assert!(!s.is_dense());
+        assert!(!s.dense);
         assert_eq!(s.evaluated_at, (vec![1.0], vec![2.0]));
         // 76 in the next 100: dense, and it stays so.
         for _ in 0..76 {
             s.evaluated(&field);
         }
         s.begin_cycle(200);
-        assert!(s.is_dense());
+        assert!(s.dense);
         s.begin_cycle(1000);
-        assert!(s.is_dense());
+        assert!(s.dense);
         assert_eq!(s.evaluations(), 151);
         assert_eq!(DENSE_SHARE, 0.75);
     }
