@@ -35,6 +35,21 @@ fn summary_of(out: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
+/// Runs the case `text` as `DIR/NAME.toml` on `threads` threads into
+/// `DIR/NAME<threads>`, which it returns; the run must succeed.
+fn run_text(dir: &std::path::Path, name: &str, text: &str, threads: &str) -> std::path::PathBuf {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join(format!("{name}{threads}"));
+    let run = run_cli_args(&path, &out, &["--threads", threads]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    out
+}
+
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("demfat-ex-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -617,15 +632,7 @@ fn explicit_history_is_byte_identical_at_one_and_two_threads() {
         ("scheduled", &scheduled, "1"),
         ("scheduled", &scheduled, "2"),
     ] {
-        let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
-        let out = dir.join(format!("{name}{threads}"));
-        let run = run_cli_args(&path, &out, &["--threads", threads]);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        let out = run_text(&dir, name, text, threads);
         let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
         assert!(
             summary.contains(&format!("\"threads\": {threads}")),
@@ -1071,15 +1078,7 @@ fn the_schedule_evaluates_every_step_where_the_load_moves_the_forces_in_most_ste
         bundled_text("explicit_cracked_plate.toml").replace("max_cycles = 112", "max_cycles = 3");
     let default = text.replace("damage_interval = 1 ", "# no damage key ");
     assert_ne!(default, text);
-    let path = dir.join("dense.toml");
-    std::fs::write(&path, &default).unwrap();
-    let out = dir.join("out");
-    let run = run_cli_args(&path, &out, &["--threads", "1"]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let out = run_text(&dir, "dense", &default, "1");
     let summary = summary_of(&out);
     let counts = &summary["damage_schedule"];
     let (e, n) = (
