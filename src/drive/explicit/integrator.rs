@@ -144,11 +144,11 @@ pub struct Dynamics {
     pub dt: f64,
     /// Steps done.
     pub steps: u64,
+    /// `1/m` of each [`Motion::Free`] DOF, 0 for the others.
     inverse_mass: Vec<f64>,
     mass: Vec<f64>,
-    motion: Vec<Motion>,
-    /// Particles whose three DOF are all [`Motion::Free`].
-    free: Vec<bool>,
+    /// The [`Motion::Prescribed`] DOF and their peaks.
+    prescribed: Vec<(usize, f64)>,
     platen: Option<Platen>,
     load: LoadHistory,
     damping: Damping,
@@ -190,9 +190,13 @@ impl Dynamics {
                 Slot::Free(_) => Motion::Free,
             })
             .collect();
-        let free = motion
-            .chunks(3)
-            .map(|m| m.iter().all(|k| *k == Motion::Free))
+        let prescribed = motion
+            .iter()
+            .enumerate()
+            .filter_map(|(k, m)| match m {
+                Motion::Prescribed(peak) => Some((k, *peak)),
+                _ => None,
+            })
             .collect();
         let inverse_mass = mass
             .iter()
@@ -221,8 +225,7 @@ impl Dynamics {
             steps: 0,
             inverse_mass,
             mass,
-            motion,
-            free,
+            prescribed,
             platen,
             load,
             damping,
@@ -313,39 +316,32 @@ impl Dynamics {
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let field = &self.field;
-        let (inverse_mass, motion, free) = (&self.inverse_mass, &self.motion, &self.free);
+        let inverse_mass = &self.inverse_mass;
         let (incidence, scatter) = (&self.incidence, &self.scatter);
         let chunk = crate::parallel::share(self.u.len() / 3, 256);
+        // Every DOF as if free: the others have `1/m = 0` and are set below.
         self.u
             .par_chunks_mut(3 * chunk)
             .zip(self.v.par_chunks_mut(3 * chunk))
             .enumerate()
             .for_each(|(k, (u, v))| {
-                let particles = u.chunks_exact_mut(3).zip(v.chunks_exact_mut(3));
-                for (l, (u, v)) in particles.enumerate() {
-                    let p = k * chunk + l;
+                let first = k * chunk;
+                let im = &inverse_mass[3 * first..3 * first + u.len()];
+                let dofs = u.chunks_exact_mut(3).zip(v.chunks_exact_mut(3));
+                for (l, ((u, v), im)) in dofs.zip(im.chunks_exact(3)).enumerate() {
+                    let p = first + l;
                     let f = scatter
                         .force(p)
                         .unwrap_or_else(|| incidence.force(field, p));
-                    let (im, how) = (&inverse_mass[3 * p..3 * p + 3], &motion[3 * p..3 * p + 3]);
-                    if free[p] {
-                        for a in 0..3 {
-                            leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt);
-                        }
-                        continue;
-                    }
                     for a in 0..3 {
-                        match how[a] {
-                            Motion::Free => leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt),
-                            Motion::Prescribed(peak) => {
-                                v[a] = peak * (l1 - l0) / dt;
-                                u[a] = peak * l1;
-                            }
-                            Motion::Platen => {}
-                        }
+                        leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt);
                     }
                 }
             });
+        for &(k, peak) in &self.prescribed {
+            self.v[k] = peak * (l1 - l0) / dt;
+            self.u[k] = peak * l1;
+        }
         if let Some(platen) = self.platen.as_mut() {
             let internal: f64 = platen
                 .particles
@@ -442,9 +438,9 @@ impl Incidence {
 }
 
 /// The contact pass's forces summed by work item: each work item of
-/// contacts adds its contacts' forces on their discs into its own buffer,
-/// over the span of particles its contacts touch. A particle whose contacts
-/// all lie in one work item takes its force from that buffer, where it was
+/// contacts adds its contacts' forces on their discs into its own span of
+/// one buffer, the particles its contacts touch. A particle whose contacts
+/// all lie in one work item takes its force from that span, where it was
 /// summed in the order of its contacts, as [`Incidence::force`] sums it;
 /// a particle on the border of two work items is gathered by
 /// [`Incidence::force`]. So the forces are the same bit for bit whatever
@@ -453,21 +449,33 @@ impl Incidence {
 struct Scatter {
     /// Contacts a work item (0: not built).
     chunk: usize,
-    items: Vec<ItemForces>,
-    /// The work item that holds each particle's whole force, if one does.
-    owner: Vec<Option<u32>>,
+    /// Each work item's first particle and the start of its span in `force`.
+    spans: Vec<Span>,
+    /// Force and moment on each particle of each span, N and N·m.
+    force: Vec<[f64; 3]>,
+    /// Where in `force` each particle's whole force is, or [`BORDER`].
+    slot: Vec<u32>,
 }
 
-/// One work item's forces.
-#[derive(Clone, Debug, Default)]
-struct ItemForces {
+/// [`Scatter::slot`] of a particle whose contacts lie in two work items.
+const BORDER: u32 = u32::MAX;
+
+/// One work item's span of particles.
+#[derive(Copy, Clone, Debug, Default)]
+struct Span {
     /// First particle of the span.
     first: usize,
-    /// Force and moment on each particle of the span, N and N·m.
-    force: Vec<[f64; 3]>,
+    /// Its place in [`Scatter::force`].
+    start: usize,
 }
 
-impl ItemForces {
+/// One work item's span of the scattered forces, as its pass writes it.
+struct SpanForces<'a> {
+    first: usize,
+    force: &'a mut [[f64; 3]],
+}
+
+impl SpanForces<'_> {
     #[inline]
     fn add(&mut self, p: usize, f: [f64; 3]) {
         let slot = &mut self.force[p - self.first];
@@ -481,49 +489,74 @@ impl Scatter {
     /// For work items of `chunk` contacts of `lattice`.
     fn new(lattice: &Lattice, chunk: usize) -> Self {
         let cs = &lattice.contacts;
-        let items = (0..cs.len())
+        let mut force_len = 0;
+        let spans: Vec<Span> = (0..cs.len())
             .step_by(chunk)
             .map(|lo| {
                 let hi = (lo + chunk).min(cs.len());
                 let ends = cs.i[lo..hi].iter().chain(&cs.j[lo..hi]).map(|p| p.idx());
                 let (first, last) = ends.fold((usize::MAX, 0), |(a, b), p| (a.min(p), b.max(p)));
-                ItemForces {
+                let span = Span {
                     first,
-                    force: vec![[0.0; 3]; last + 1 - first],
-                }
+                    start: force_len,
+                };
+                force_len += last + 1 - first;
+                span
             })
             .collect();
-        let owner = (0..lattice.particles.len())
+        let slot = (0..lattice.particles.len())
             .map(|p| {
                 let own = lattice.contacts_of(ParticleId::from_usize(p));
                 let item = |c: &crate::lattice::ids::ContactId| c.idx() / chunk;
-                let k = item(own.first()?);
-                own.iter().all(|c| item(c) == k).then_some(k as u32)
+                let Some(k) = own.first().map(item) else {
+                    return BORDER;
+                };
+                if own.iter().all(|c| item(c) == k) {
+                    let span = spans[k];
+                    u32::try_from(span.start + p - span.first).expect("a lattice of < 2^32 discs")
+                } else {
+                    BORDER
+                }
             })
             .collect();
         Self {
             chunk,
-            items,
-            owner,
+            spans,
+            force: vec![[0.0; 3]; force_len],
+            slot,
         }
     }
 
     /// The contact pass of `pass` into `field`, each work item's forces on
-    /// its discs into its buffer; whether `watch(c, δn, δt)` held for some
+    /// its discs into its span; whether `watch(c, δn, δt)` held for some
     /// contact.
     fn evaluate<W>(&mut self, field: &mut ContactField, pass: ContactPass, watch: W) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
         let radius = pass.lattice.radius();
+        let mut rest = self.force.as_mut_slice();
+        let mut sinks = Vec::with_capacity(self.spans.len());
+        for (k, span) in self.spans.iter().enumerate() {
+            let end = self
+                .spans
+                .get(k + 1)
+                .map_or(rest.len(), |s| s.start - span.start);
+            let (mine, after) = std::mem::take(&mut rest).split_at_mut(end);
+            sinks.push(SpanForces {
+                first: span.first,
+                force: mine,
+            });
+            rest = after;
+        }
         field.evaluate_each(
             pass,
-            &mut self.items,
-            |item| item.force.fill([0.0; 3]),
-            |item, c, [i, j], frame, s| {
+            &mut sinks,
+            |sink| sink.force.fill([0.0; 3]),
+            |sink, c, [i, j], frame, s| {
                 let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
-                item.add(i, [fx, fy, m]);
-                item.add(j, [-fx, -fy, m]);
+                sink.add(i, [fx, fy, m]);
+                sink.add(j, [-fx, -fy, m]);
                 watch(c, s.dn, s.dt)
             },
         )
@@ -532,8 +565,8 @@ impl Scatter {
     /// The force on particle `p` when one work item holds all of it.
     #[inline]
     fn force(&self, p: usize) -> Option<[f64; 3]> {
-        let item = &self.items[self.owner[p]? as usize];
-        Some(item.force[p - item.first])
+        let slot = self.slot[p];
+        (slot != BORDER).then(|| self.force[slot as usize])
     }
 }
 
@@ -612,7 +645,7 @@ mod tests {
             // contacts holds the whole force of most of its particles (those
             // off its borders); with one work item, of all.
             let items = lattice.contacts.len().div_ceil(chunk);
-            assert_eq!(scatter.items.len(), items);
+            assert_eq!(scatter.spans.len(), items);
             let all = lattice.particles.len();
             if items == 1 {
                 assert_eq!(owned, all);
