@@ -392,8 +392,10 @@ struct Kernel<'a> {
     radius: f64,
     law: ContactLaw,
     stiffness_factor: &'a [f64],
-    u: &'a [f64],
-    dashpots: Option<Dashpots<'a>>,
+    /// The displacements, three a particle.
+    u: &'a [[f64; 3]],
+    /// The velocities, three a particle, and the dashpots' `c_n`, `c_t`.
+    dashpots: Option<(&'a [[f64; 3]], f64, f64)>,
 }
 
 impl<'a> Kernel<'a> {
@@ -407,8 +409,10 @@ impl<'a> Kernel<'a> {
             radius: pass.lattice.radius(),
             law: *pass.law,
             stiffness_factor: pass.stiffness_factor,
-            u: pass.u,
-            dashpots: pass.dashpots,
+            u: pass.u.as_chunks().0,
+            dashpots: pass
+                .dashpots
+                .map(|d| (d.velocity.as_chunks().0, d.normal, d.tangential)),
         }
     }
 
@@ -418,11 +422,11 @@ impl<'a> Kernel<'a> {
     fn state(&self, frame: &ContactFrame, factor: f64, [i, j]: [usize; 2]) -> ContactState {
         let (n, t) = frame.relative_displacement(&gather(self.u, i, j));
         let (mut fn_, mut ft) = self.law.forces(1.0 - factor, n, t);
-        if let Some(d) = &self.dashpots {
+        if let Some((velocity, normal, tangential)) = self.dashpots {
             if factor > 0.0 {
-                let (vn, vt) = frame.relative_displacement(&gather(d.velocity, i, j));
-                fn_ += d.normal * vn;
-                ft += d.tangential * vt;
+                let (vn, vt) = frame.relative_displacement(&gather(velocity, i, j));
+                fn_ += normal * vn;
+                ft += tangential * vt;
             }
         }
         ContactState {
@@ -458,12 +462,10 @@ pub fn dof_indices(i: usize, j: usize) -> [usize; 6] {
     [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2]
 }
 
-/// The six DOF of the contact between particles `i` and `j` from the full
-/// displacement vector.
+/// The six DOF of the contact between particles `i` and `j` from the
+/// displacements of every particle (one bounds check a particle).
 #[inline]
-pub fn gather(u: &[f64], i: usize, j: usize) -> ContactDofs {
-    // Two slices of three, each bounds-checked once (the explicit steps
-    // call this twice per contact per step).
-    let (a, b) = (&u[3 * i..3 * i + 3], &u[3 * j..3 * j + 3]);
-    [a[0], a[1], a[2], b[0], b[1], b[2]]
+fn gather(u: &[[f64; 3]], i: usize, j: usize) -> ContactDofs {
+    let ([a, b, c], [d, e, f]) = (u[i], u[j]);
+    [a, b, c, d, e, f]
 }

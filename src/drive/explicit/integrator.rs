@@ -534,7 +534,6 @@ impl Scatter {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
-        let radius = pass.lattice.radius();
         let mut rest = self.force.as_mut_slice();
         let mut sinks = Vec::with_capacity(self.spans.len());
         for (k, span) in self.spans.iter().enumerate() {
@@ -554,7 +553,7 @@ impl Scatter {
             &mut sinks,
             |sink| sink.force.fill([0.0; 3]),
             |sink, c, [i, j], frame, s| {
-                let [fx, fy, m] = force_on_disc(frame.n, radius, s.normal, s.shear);
+                let [fx, fy, m] = force_on_disc(frame.n, frame.radius, s.normal, s.shear);
                 sink.add(i, [fx, fy, m]);
                 sink.add(j, [-fx, -fy, m]);
                 watch(c, s.dn, s.dt)
