@@ -61,7 +61,7 @@ fn gradient(l: &Lattice, law: &ContactLaw, factors: &[f64], u: &[f64]) -> Vec<f6
             radius: l.radius(),
         };
         let (i, j) = (l.contacts.i[c].idx(), l.contacts.j[c].idx());
-        let gc = law.gradient(&frame, 1.0 - factors[c], &gather(u, i, j));
+        let gc = law.gradient(&frame, 1.0 - factors[c], &gather(u.as_chunks().0, i, j));
         for k in 0..3 {
             g[3 * i + k] += gc[k];
             g[3 * j + k] += gc[3 + k];

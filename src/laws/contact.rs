@@ -278,6 +278,7 @@ impl ContactField {
             &mut sinks,
             |_| {},
             |_, c, _, _, s| watch(c, s.dn, s.dt),
+            |_| {},
         )
     }
 
@@ -285,19 +286,21 @@ impl ContactField {
     /// [`ContactState`] into this field, in parallel over work items of
     /// `pass.chunk` contacts, work item `k` with `sinks[k]` (one a work
     /// item: `begin` on it first, then `each(sink, c, [i, j], frame, state)`
-    /// for its contacts `c` between particles `i` and `j`, in order).
-    /// Whether `each` returned true for some contact.
-    pub fn evaluate_each<T, B, E>(
+    /// for its contacts `c` between particles `i` and `j`, in order, then
+    /// `end` on it). Whether `each` returned true for some contact.
+    pub fn evaluate_each<T, B, E, F>(
         &mut self,
         pass: ContactPass,
         sinks: &mut [T],
         begin: B,
         each: E,
+        end: F,
     ) -> bool
     where
         T: Send,
         B: Fn(&mut T) + Sync,
         E: Fn(&mut T, usize, [usize; 2], &ContactFrame, &ContactState) -> bool + Sync,
+        F: Fn(&mut T) + Sync,
     {
         use rayon::prelude::*;
         let lattice = pass.lattice;
@@ -343,6 +346,7 @@ impl ContactField {
                     shear[l] = s.shear;
                     seen |= each(sink, lo + l, ends, &frame, &s);
                 }
+                end(sink);
                 seen
             })
             .reduce(|| false, |a, b| a || b)
@@ -366,6 +370,19 @@ pub struct ContactPass<'a> {
     pub dashpots: Option<Dashpots<'a>>,
     /// Contacts a work item.
     pub chunk: usize,
+}
+
+impl ContactPass<'_> {
+    /// Contact `c` between particles `i` and `j` as the pass evaluates it.
+    pub fn state(&self, c: usize) -> ([usize; 2], ContactFrame, ContactState) {
+        let ends = [
+            self.lattice.contacts.i[c].idx(),
+            self.lattice.contacts.j[c].idx(),
+        ];
+        let frame = ContactFrame::of(self.lattice, c);
+        let s = Kernel::of(self).state(&frame, self.stiffness_factor[c], ends);
+        (ends, frame, s)
+    }
 }
 
 /// One contact's relative displacements (m) and forces (N), dashpots
@@ -465,7 +482,7 @@ pub fn dof_indices(i: usize, j: usize) -> [usize; 6] {
 /// The six DOF of the contact between particles `i` and `j` from the
 /// displacements of every particle (one bounds check a particle).
 #[inline]
-fn gather(u: &[[f64; 3]], i: usize, j: usize) -> ContactDofs {
+pub fn gather(u: &[[f64; 3]], i: usize, j: usize) -> ContactDofs {
     let ([a, b, c], [d, e, f]) = (u[i], u[j]);
     [a, b, c, d, e, f]
 }

@@ -5,11 +5,11 @@
 //! no shared writes: every result is computed by one work item from inputs
 //! it only reads, so a run is bit-identical for any thread count.
 
-use rayon::prelude::*;
-
 use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
-use crate::laws::contact::{force_on_disc, ContactField, ContactLaw, ContactPass, Dashpots};
+use crate::laws::contact::{
+    force_on_disc, ContactField, ContactFrame, ContactLaw, ContactPass, ContactState, Dashpots,
+};
 use crate::model::boundary::{DofMap, Slot};
 
 /// How one DOF moves.
@@ -153,7 +153,10 @@ pub struct Dynamics {
     load: LoadHistory,
     damping: Damping,
     incidence: Incidence,
-    scatter: Scatter,
+    items: StepItems,
+    /// The next step's displacements and velocities, as the step writes them.
+    u_next: Vec<f64>,
+    v_next: Vec<f64>,
 }
 
 /// Mass `ρ π r² t` of one disc, kg, and its moment of inertia `m r²/2`, kg·m².
@@ -230,7 +233,9 @@ impl Dynamics {
             load,
             damping,
             incidence: Incidence::new(lattice),
-            scatter: Scatter::default(),
+            items: StepItems::default(),
+            u_next: vec![0.0; 3 * np],
+            v_next: vec![0.0; 3 * np],
         }
     }
 
@@ -295,9 +300,12 @@ impl Dynamics {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
-        let chunk = crate::parallel::share(lattice.contacts.len(), 1024);
-        if self.scatter.chunk != chunk {
-            self.scatter = Scatter::new(lattice, chunk);
+        // One work item a thread: each one's ghosts are contacts computed
+        // twice, so fewer items cost less.
+        let threads = rayon::current_num_threads().max(1);
+        let chunk = lattice.contacts.len().div_ceil(threads).max(1024);
+        if self.items.chunk != chunk {
+            self.items = StepItems::new(lattice, chunk);
         }
         let pass = ContactPass {
             lattice,
@@ -311,37 +319,29 @@ impl Dynamics {
             }),
             chunk,
         };
-        let seen = self.scatter.evaluate(&mut self.field, pass, watch);
         let dt = self.dt;
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
-        let field = &self.field;
-        let inverse_mass = &self.inverse_mass;
-        let (incidence, scatter) = (&self.incidence, &self.scatter);
-        let chunk = crate::parallel::share(self.u.len() / 3, 256);
-        // Every DOF as if free: the others have `1/m = 0` and are set below.
-        self.u
-            .par_chunks_mut(3 * chunk)
-            .zip(self.v.par_chunks_mut(3 * chunk))
-            .enumerate()
-            .for_each(|(k, (u, v))| {
-                let first = k * chunk;
-                let im = &inverse_mass[3 * first..3 * first + u.len()];
-                let dofs = u.chunks_exact_mut(3).zip(v.chunks_exact_mut(3));
-                for (l, ((u, v), im)) in dofs.zip(im.chunks_exact(3)).enumerate() {
-                    let p = first + l;
-                    let f = scatter
-                        .force(p)
-                        .unwrap_or_else(|| incidence.force(field, p));
-                    for a in 0..3 {
-                        leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt);
-                    }
-                }
-            });
+        let advance = Advance {
+            u: &self.u,
+            v: &self.v,
+            inverse_mass: &self.inverse_mass,
+            dt,
+        };
+        let seen = self.items.step(
+            &mut self.field,
+            pass,
+            watch,
+            advance,
+            [&mut self.u_next, &mut self.v_next],
+        );
+        std::mem::swap(&mut self.u, &mut self.u_next);
+        std::mem::swap(&mut self.v, &mut self.v_next);
         for &(k, peak) in &self.prescribed {
             self.v[k] = peak * (l1 - l0) / dt;
             self.u[k] = peak * l1;
         }
+        let (field, incidence) = (&self.field, &self.incidence);
         if let Some(platen) = self.platen.as_mut() {
             let internal: f64 = platen
                 .particles
@@ -437,135 +437,204 @@ impl Incidence {
     }
 }
 
-/// The contact pass's forces summed by work item: each work item of
-/// contacts adds its contacts' forces on their discs into its own span of
-/// one buffer, the particles its contacts touch. A particle whose contacts
-/// all lie in one work item takes its force from that span, where it was
-/// summed in the order of its contacts, as [`Incidence::force`] sums it;
-/// a particle on the border of two work items is gathered by
-/// [`Incidence::force`]. So the forces are the same bit for bit whatever
-/// the split.
+/// The step's work items. Item `k` evaluates the contacts of its range
+/// (`chunk` of them) into the field and advances the particles whose
+/// contacts all lie in its range or before it (a range of particles), so
+/// one parallel region makes the whole step. It sums each of its
+/// particles' forces in a buffer of its own, in the order of the particle's
+/// contacts: first its *ghosts*, the contacts of earlier items that touch
+/// its particles (evaluated again, not written to the field), then its own
+/// contacts. That is the order of [`Incidence::force`], so the forces are
+/// the same bit for bit whatever the split.
 #[derive(Clone, Debug, Default)]
-struct Scatter {
+struct StepItems {
     /// Contacts a work item (0: not built).
     chunk: usize,
-    /// Each work item's first particle and the start of its span in `force`.
-    spans: Vec<Span>,
-    /// Force and moment on each particle of each span, N and N·m.
+    items: Vec<StepItem>,
+    /// Force and moment on each particle of each item's span, N and N·m.
     force: Vec<[f64; 3]>,
-    /// Where in `force` each particle's whole force is, or [`BORDER`].
-    slot: Vec<u32>,
 }
 
-/// [`Scatter::slot`] of a particle whose contacts lie in two work items.
-const BORDER: u32 = u32::MAX;
-
-/// One work item's span of particles.
-#[derive(Copy, Clone, Debug, Default)]
-struct Span {
-    /// First particle of the span.
+/// One work item of [`StepItems`].
+#[derive(Clone, Debug, Default)]
+struct StepItem {
+    /// The contacts of earlier items that touch its particles, in order.
+    ghosts: Vec<u32>,
+    /// The particles it advances.
+    particles: std::ops::Range<usize>,
+    /// First particle of its span of [`StepItems::force`] (every particle
+    /// its contacts and ghosts touch).
     first: usize,
-    /// Its place in [`Scatter::force`].
-    start: usize,
+    /// How many particles its span holds.
+    span: usize,
 }
 
-/// One work item's span of the scattered forces, as its pass writes it.
-struct SpanForces<'a> {
-    first: usize,
+/// What advancing a particle reads: the displacements and the half-step
+/// velocities of the step's start, `1/m` of each DOF and the time step.
+#[derive(Copy, Clone)]
+struct Advance<'a> {
+    u: &'a [f64],
+    v: &'a [f64],
+    inverse_mass: &'a [f64],
+    dt: f64,
+}
+
+/// One work item's share of a step, as its pass writes it.
+struct ItemSink<'a> {
+    item: &'a StepItem,
     force: &'a mut [[f64; 3]],
+    /// Its particles' next displacements and velocities.
+    u: &'a mut [f64],
+    v: &'a mut [f64],
 }
 
-impl SpanForces<'_> {
+impl ItemSink<'_> {
     #[inline]
     fn add(&mut self, p: usize, f: [f64; 3]) {
-        let slot = &mut self.force[p - self.first];
+        let slot = &mut self.force[p - self.item.first];
         for a in 0..3 {
             slot[a] += f[a];
         }
     }
+
+    /// Adds a contact's forces on its two discs.
+    #[inline]
+    fn add_contact(&mut self, [i, j]: [usize; 2], frame: &ContactFrame, s: &ContactState) {
+        let [fx, fy, m] = force_on_disc(frame.n, frame.radius, s.normal, s.shear);
+        self.add(i, [fx, fy, m]);
+        self.add(j, [-fx, -fy, m]);
+    }
+
+    /// Advances its particles, every DOF as if free (the others have
+    /// `1/m = 0` and are set after the step).
+    fn advance(&mut self, at: &Advance) {
+        let (range, dt) = (&self.item.particles, at.dt);
+        if range.is_empty() {
+            return;
+        }
+        let dofs = 3 * range.start..3 * range.end;
+        let (u0, v0) = (&at.u[dofs.clone()], &at.v[dofs.clone()]);
+        let im = &at.inverse_mass[dofs];
+        let forces = &self.force[range.start - self.item.first..range.end - self.item.first];
+        let next = self.u.chunks_exact_mut(3).zip(self.v.chunks_exact_mut(3));
+        let start = u0
+            .chunks_exact(3)
+            .zip(v0.chunks_exact(3))
+            .zip(im.chunks_exact(3));
+        for (((u, v), ((u0, v0), im)), f) in next.zip(start).zip(forces) {
+            for a in 0..3 {
+                (u[a], v[a]) = (u0[a], v0[a]);
+                leapfrog(&mut u[a], &mut v[a], dt * f[a] * im[a], dt);
+            }
+        }
+    }
 }
 
-impl Scatter {
+impl StepItems {
     /// For work items of `chunk` contacts of `lattice`.
     fn new(lattice: &Lattice, chunk: usize) -> Self {
-        let cs = &lattice.contacts;
-        let mut force_len = 0;
-        let spans: Vec<Span> = (0..cs.len())
-            .step_by(chunk)
-            .map(|lo| {
-                let hi = (lo + chunk).min(cs.len());
-                let ends = cs.i[lo..hi].iter().chain(&cs.j[lo..hi]).map(|p| p.idx());
-                let (first, last) = ends.fold((usize::MAX, 0), |(a, b), p| (a.min(p), b.max(p)));
-                let span = Span {
-                    first,
-                    start: force_len,
-                };
-                force_len += last + 1 - first;
-                span
-            })
-            .collect();
-        let slot = (0..lattice.particles.len())
-            .map(|p| {
-                let own = lattice.contacts_of(ParticleId::from_usize(p));
-                let item = |c: &crate::lattice::ids::ContactId| c.idx() / chunk;
-                let Some(k) = own.first().map(item) else {
-                    return BORDER;
-                };
-                if own.iter().all(|c| item(c) == k) {
-                    let span = spans[k];
-                    u32::try_from(span.start + p - span.first).expect("a lattice of < 2^32 discs")
-                } else {
-                    BORDER
+        let (cs, np) = (&lattice.contacts, lattice.particles.len());
+        let count = cs.len().div_ceil(chunk).max(1);
+        // Each particle goes to the item of its last contact, or a later
+        // one, so that the items' particles are ranges.
+        let mut item_of = vec![0; np];
+        for p in 0..np {
+            let last = lattice.contacts_of(ParticleId::from_usize(p)).last();
+            let own = last.map_or(0, |c| c.idx() / chunk);
+            item_of[p] = own.max(if p > 0 { item_of[p - 1] } else { 0 });
+        }
+        let mut items: Vec<StepItem> = (0..count)
+            .map(|k| {
+                let lo = item_of.partition_point(|&i| i < k);
+                let hi = item_of.partition_point(|&i| i <= k);
+                StepItem {
+                    particles: lo..hi,
+                    ..StepItem::default()
                 }
             })
             .collect();
+        let mut len = 0;
+        for (k, item) in items.iter_mut().enumerate() {
+            let own = k * chunk..((k + 1) * chunk).min(cs.len());
+            let mut ghosts: Vec<u32> = item
+                .particles
+                .clone()
+                .flat_map(|p| lattice.contacts_of(ParticleId::from_usize(p)))
+                .map(|c| c.idx())
+                .filter(|&c| c < own.start)
+                .map(|c| c as u32)
+                .collect();
+            ghosts.sort_unstable();
+            ghosts.dedup();
+            let touched = own
+                .clone()
+                .chain(ghosts.iter().map(|&c| c as usize))
+                .flat_map(|c| [cs.i[c].idx(), cs.j[c].idx()])
+                .chain(item.particles.clone());
+            let (first, last) = touched.fold((usize::MAX, 0), |(a, b), p| (a.min(p), b.max(p)));
+            if first <= last {
+                (item.first, item.span) = (first, last + 1 - first);
+                len += item.span;
+            }
+            item.ghosts = ghosts;
+        }
         Self {
             chunk,
-            spans,
-            force: vec![[0.0; 3]; force_len],
-            slot,
+            items,
+            force: vec![[0.0; 3]; len],
         }
     }
 
-    /// The contact pass of `pass` into `field`, each work item's forces on
-    /// its discs into its span; whether `watch(c, δn, δt)` held for some
-    /// contact.
-    fn evaluate<W>(&mut self, field: &mut ContactField, pass: ContactPass, watch: W) -> bool
+    /// The step's contact pass of `pass` into `field` and its particles
+    /// advanced from `at` into `next` (displacements and velocities);
+    /// whether `watch(c, δn, δt)` held for some contact.
+    fn step<W>(
+        &mut self,
+        field: &mut ContactField,
+        pass: ContactPass,
+        watch: W,
+        at: Advance,
+        [u_next, v_next]: [&mut Vec<f64>; 2],
+    ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
-        let mut rest = self.force.as_mut_slice();
-        let mut sinks = Vec::with_capacity(self.spans.len());
-        for (k, span) in self.spans.iter().enumerate() {
-            let end = self
-                .spans
-                .get(k + 1)
-                .map_or(rest.len(), |s| s.start - span.start);
-            let (mine, after) = std::mem::take(&mut rest).split_at_mut(end);
-            sinks.push(SpanForces {
-                first: span.first,
+        let mut sinks = Vec::with_capacity(self.items.len());
+        let (mut force, mut u, mut v) = (
+            self.force.as_mut_slice(),
+            u_next.as_mut_slice(),
+            v_next.as_mut_slice(),
+        );
+        for item in &self.items {
+            let (mine, rest) = std::mem::take(&mut force).split_at_mut(item.span);
+            force = rest;
+            let n = 3 * item.particles.len();
+            let (u_mine, u_rest) = std::mem::take(&mut u).split_at_mut(n);
+            let (v_mine, v_rest) = std::mem::take(&mut v).split_at_mut(n);
+            (u, v) = (u_rest, v_rest);
+            sinks.push(ItemSink {
+                item,
                 force: mine,
+                u: u_mine,
+                v: v_mine,
             });
-            rest = after;
         }
         field.evaluate_each(
             pass,
             &mut sinks,
-            |sink| sink.force.fill([0.0; 3]),
-            |sink, c, [i, j], frame, s| {
-                let [fx, fy, m] = force_on_disc(frame.n, frame.radius, s.normal, s.shear);
-                sink.add(i, [fx, fy, m]);
-                sink.add(j, [-fx, -fy, m]);
+            |sink| {
+                sink.force.fill([0.0; 3]);
+                for &c in &sink.item.ghosts {
+                    let (ends, frame, s) = pass.state(c as usize);
+                    sink.add_contact(ends, &frame, &s);
+                }
+            },
+            |sink, c, ends, frame, s| {
+                sink.add_contact(ends, frame, s);
                 watch(c, s.dn, s.dt)
             },
+            |sink| sink.advance(&at),
         )
-    }
-
-    /// The force on particle `p` when one work item holds all of it.
-    #[inline]
-    fn force(&self, p: usize) -> Option<[f64; 3]> {
-        let slot = self.slot[p];
-        (slot != BORDER).then(|| self.force[slot as usize])
     }
 }
 
@@ -574,9 +643,10 @@ mod tests {
     use super::*;
     use crate::laws::material::Springs;
 
-    /// A plate's contact pass with random displacements, velocities and
-    /// damage, its forces scattered by work items of `chunk` contacts.
-    fn scattered(chunk: usize) -> (Lattice, ContactField, Scatter) {
+    /// A plate's step with random displacements, velocities and damage,
+    /// in work items of `chunk` contacts: the lattice, the field, the items
+    /// and the displacements it advanced to.
+    fn stepped(chunk: usize) -> (Lattice, ContactField, StepItems, Vec<f64>) {
         let lattice = Lattice::rectangle(&crate::lattice::PlateSpec {
             width: 0.03,
             height: 0.02,
@@ -594,6 +664,7 @@ mod tests {
         let n = 3 * lattice.particles.len();
         let u: Vec<f64> = (0..n).map(|k| 1e-6 * noise(k)).collect();
         let v: Vec<f64> = (0..n).map(|k| 1e-3 * noise(k + n)).collect();
+        let inverse_mass: Vec<f64> = (0..n).map(|k| 1e4 * (1.5 + noise(k + 2 * n))).collect();
         let factor: Vec<f64> = (0..lattice.contacts.len())
             .map(|c| {
                 if c % 7 == 0 {
@@ -603,7 +674,7 @@ mod tests {
                 }
             })
             .collect();
-        let mut scatter = Scatter::new(&lattice, chunk);
+        let mut items = StepItems::new(&lattice, chunk);
         let mut field = ContactField::default();
         let pass = ContactPass {
             lattice: &lattice,
@@ -617,39 +688,70 @@ mod tests {
             }),
             chunk,
         };
-        scatter.evaluate(&mut field, pass, |_, _, _| false);
-        (lattice, field, scatter)
+        let at = Advance {
+            u: &u,
+            v: &v,
+            inverse_mass: &inverse_mass,
+            dt: 1e-7,
+        };
+        let (mut u_next, mut v_next) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+        items.step(
+            &mut field,
+            pass,
+            |_, _, _| false,
+            at,
+            [&mut u_next, &mut v_next],
+        );
+        // Every DOF advanced by one leapfrog step of the gathered force.
+        let incidence = Incidence::new(&lattice);
+        let dt = at.dt;
+        for p in 0..lattice.particles.len() {
+            let f = incidence.force(&field, p);
+            for a in 0..3 {
+                let k = 3 * p + a;
+                let (mut uk, mut vk) = (u[k], v[k]);
+                leapfrog(&mut uk, &mut vk, dt * f[a] * inverse_mass[k], dt);
+                assert_eq!(uk.to_bits(), u_next[k].to_bits(), "chunk {chunk}, DOF {k}");
+                assert_eq!(vk.to_bits(), v_next[k].to_bits(), "chunk {chunk}, DOF {k}");
+            }
+        }
+        (lattice, field, items, u_next)
     }
 
     #[test]
-    fn scattered_forces_are_the_gathered_ones_bit_for_bit_for_any_split() {
-        for chunk in [7, 100, 1000, usize::MAX / 2] {
-            let (lattice, field, scatter) = scattered(chunk);
-            let incidence = Incidence::new(&lattice);
-            let mut owned = 0;
-            for p in 0..lattice.particles.len() {
-                let gathered = incidence.force(&field, p);
-                if let Some(f) = scatter.force(p) {
-                    owned += 1;
-                    for a in 0..3 {
-                        assert_eq!(
-                            f[a].to_bits(),
-                            gathered[a].to_bits(),
-                            "chunk {chunk}, particle {p}"
-                        );
-                    }
-                }
+    fn the_steps_forces_are_the_gathered_ones_bit_for_bit_for_any_split() {
+        let (lattice, whole, _, u_whole) = stepped(usize::MAX / 2);
+        for chunk in [7, 100, 1000] {
+            let (_, field, items, u) = stepped(chunk);
+            assert_eq!(field.normal, whole.normal, "chunk {chunk}");
+            assert_eq!(u, u_whole, "chunk {chunk}");
+            // The items' particles are consecutive ranges that cover the
+            // lattice.
+            let count = lattice.contacts.len().div_ceil(chunk);
+            assert_eq!(items.items.len(), count);
+            assert_eq!(items.items[0].particles.start, 0);
+            for w in items.items.windows(2) {
+                assert_eq!(w[0].particles.end, w[1].particles.start);
             }
-            // The contacts run row by row, so that a work item of many
-            // contacts holds the whole force of most of its particles (those
-            // off its borders); with one work item, of all.
-            let items = lattice.contacts.len().div_ceil(chunk);
-            assert_eq!(scatter.spans.len(), items);
-            let all = lattice.particles.len();
-            if items == 1 {
-                assert_eq!(owned, all);
-            } else if chunk >= 100 {
-                assert!(2 * owned > all, "chunk {chunk}: {owned} of {all} owned");
+            assert_eq!(
+                items.items[count - 1].particles.end,
+                lattice.particles.len()
+            );
+            // The contacts run row by row, so that an item's ghosts are
+            // few: at most the three earlier contacts of each disc of a row.
+            let rows = lattice
+                .particles
+                .row
+                .iter()
+                .max()
+                .map_or(0, |r| *r as usize + 1);
+            let row = lattice.particles.len().div_ceil(rows);
+            for (k, item) in items.items.iter().enumerate() {
+                let ghosts = item.ghosts.len();
+                assert!(
+                    ghosts <= 3 * row,
+                    "chunk {chunk}, item {k}: {ghosts} ghosts"
+                );
             }
         }
     }
