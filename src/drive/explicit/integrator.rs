@@ -1,9 +1,10 @@
 //! Explicit time stepping of the lattice (SPEC §6): leapfrog (velocity
 //! Verlet with the velocities at half steps), linear dashpots on the
-//! relative velocities, the sinusoidal boundary motion, parallel over
-//! contacts (forces) and over particles (gathering and integration), with
-//! no shared writes: every result is computed by one work item from inputs
-//! it only reads, so a run is bit-identical for any thread count.
+//! relative velocities, the sinusoidal boundary motion. A step is one
+//! parallel region over work items of contacts, each of which also
+//! advances its own range of particles (`StepItems`), with no shared
+//! writes: every result is computed by one work item from inputs it only
+//! reads, so a run is bit-identical for any thread count.
 
 use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
@@ -300,10 +301,7 @@ impl Dynamics {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
-        // One work item a thread: each one's ghosts are contacts computed
-        // twice, so fewer items cost less.
-        let threads = rayon::current_num_threads().max(1);
-        let chunk = lattice.contacts.len().div_ceil(threads).max(1024);
+        let chunk = crate::parallel::share_one_each(lattice.contacts.len(), 1024);
         if self.items.chunk != chunk {
             self.items = StepItems::new(lattice, chunk);
         }
