@@ -3,22 +3,31 @@
 # 1.25e-4, R = -1) in the explicit mode on all cores: the damage evaluated at
 # every step, then on the strain-tolerance schedule. The wall time of a
 # cycle is half the difference between runs of 4 and 2 cycles (the first
-# cycle is a quarter period). Prints a table with the fourth cycle's
-# stiffness ratio and largest D against every step.
+# cycle is a quarter period), each run REPEATS times and its shortest time
+# taken, so that a slow spell of a shared host does not enter the
+# difference. Prints a table with the fourth cycle's stiffness ratio and
+# largest D against every step.
 #
 #   benches/explicit_cycle.sh          (TOLERANCES="0.0001 0.003" by default:
-#                                      the default tolerance and a coarse one)
+#                                      the default tolerance and a coarse one;
+#                                      REPEATS=2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet
-run() { # $1: solver line, $2: cycles; prints the wall time, s
+repeats=${REPEATS:-2}
+run() { # $1: solver line, $2: cycles; prints the shortest wall time of the repeats, s
     sed -e 's/^kind = "quasistatic"/kind = "explicit"/' -e '/^jump = /d' -e '/^damage_tolerance/d' \
         -e "s/^max_cycles = .*/max_cycles = $2/" -e "s/^\[solver\]/[solver]\n$1/" \
         cases/uncracked_plate.toml > "$work/c.toml"
-    target/release/demfat run "$work/c.toml" --out "$work/o$2" --quiet
-    python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["wall_time_s"])' "$work/o$2/summary.json"
+    local best=""
+    for _ in $(seq "$repeats"); do
+        target/release/demfat run "$work/c.toml" --out "$work/o$2" --quiet
+        best=$(python3 -c 'import json, sys; t = json.load(open(sys.argv[1]))["wall_time_s"]
+print(t if sys.argv[2] == "" else min(t, float(sys.argv[2])))' "$work/o$2/summary.json" "$best")
+    done
+    echo "$best"
 }
 row() { # the fourth cycle's row of history.csv: stiffness ratio, largest D
     awk -F, 'NR > 1 && $1 == 4 { print $2, $4 }' "$work/o4/history.csv"
