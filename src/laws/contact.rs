@@ -373,15 +373,26 @@ pub struct ContactPass<'a> {
 }
 
 impl ContactPass<'_> {
-    /// Contact `c` between particles `i` and `j` as the pass evaluates it.
-    pub fn state(&self, c: usize) -> ([usize; 2], ContactFrame, ContactState) {
-        let ends = [
-            self.lattice.contacts.i[c].idx(),
-            self.lattice.contacts.j[c].idx(),
-        ];
-        let frame = ContactFrame::of(self.lattice, c);
-        let s = Kernel::of(self).state(&frame, self.stiffness_factor[c], ends);
-        (ends, frame, s)
+    /// `f([i, j], frame, state)` for each of `contacts`, between particles
+    /// `i` and `j`, as the pass evaluates them.
+    pub fn each_of<F>(&self, contacts: &[u32], mut f: F)
+    where
+        F: FnMut([usize; 2], &ContactFrame, &ContactState),
+    {
+        let kernel = Kernel::of(self);
+        for &c in contacts {
+            let c = c as usize;
+            let ends = [kernel.i[c].idx(), kernel.j[c].idx()];
+            let frame = ContactFrame {
+                n: [kernel.nx[c], kernel.ny[c]],
+                radius: kernel.radius,
+            };
+            f(
+                ends,
+                &frame,
+                &kernel.state(&frame, kernel.stiffness_factor[c], ends),
+            );
+        }
     }
 }
 

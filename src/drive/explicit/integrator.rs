@@ -622,10 +622,10 @@ impl StepItems {
             &mut sinks,
             |sink| {
                 sink.force.fill([0.0; 3]);
-                for &c in &sink.item.ghosts {
-                    let (ends, frame, s) = pass.state(c as usize);
-                    sink.add_contact(ends, &frame, &s);
-                }
+                let item = sink.item;
+                pass.each_of(&item.ghosts, |ends, frame, s| {
+                    sink.add_contact(ends, frame, s)
+                });
             },
             |sink, c, ends, frame, s| {
                 sink.add_contact(ends, frame, s);
