@@ -10,3 +10,12 @@
 pub fn dispatch<R>(f: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(f)
 }
+
+/// Runs `op` compiled for the processor's widest vector instructions: its
+/// [`pulp::WithSimd::with_simd`], marked `#[inline(always)]`, is compiled
+/// with them with all it inlines (a closure passed to [`dispatch`] is
+/// compiled apart where the compiler does not inline it).
+#[inline(always)]
+pub fn run<Op: pulp::WithSimd>(arch: pulp::Arch, op: Op) -> Op::Output {
+    arch.dispatch(op)
+}

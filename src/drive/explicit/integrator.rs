@@ -13,6 +13,8 @@ use crate::laws::contact::{
 };
 use crate::model::boundary::{DofMap, Slot};
 
+use super::grid::{GridConstants, GridInputs, GridLayout, GridStep};
+
 /// How one DOF moves.
 #[derive(Copy, Clone, Debug, PartialEq)]
 enum Motion {
@@ -155,6 +157,9 @@ pub struct Dynamics {
     damping: Damping,
     incidence: Incidence,
     items: StepItems,
+    /// The step on the lattice's hexagonal grid, where it has one (None:
+    /// the general step of `items`).
+    grid: Option<GridStep>,
     /// The next step's displacements and velocities, as the step writes them.
     u_next: Vec<f64>,
     v_next: Vec<f64>,
@@ -202,7 +207,7 @@ impl Dynamics {
                 _ => None,
             })
             .collect();
-        let inverse_mass = mass
+        let inverse_mass: Vec<f64> = mass
             .iter()
             .zip(&motion)
             .map(|(m, k)| if *k == Motion::Free { 1.0 / m } else { 0.0 })
@@ -220,6 +225,7 @@ impl Dynamics {
             }
         });
         let (f0, r0) = (load.factor(0.0), load.rate(-0.5 * dt));
+        let grid = GridLayout::of(lattice).map(|layout| GridStep::new(layout, 1, &inverse_mass));
         Self {
             u: u_peak.iter().map(|x| f0 * x).collect(),
             v: u_peak.iter().map(|x| r0 * x).collect(),
@@ -235,6 +241,7 @@ impl Dynamics {
             damping,
             incidence: Incidence::new(lattice),
             items: StepItems::default(),
+            grid,
             u_next: vec![0.0; 3 * np],
             v_next: vec![0.0; 3 * np],
         }
@@ -302,6 +309,48 @@ impl Dynamics {
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
         let chunk = crate::parallel::share_one_each(lattice.contacts.len(), 1024);
+        let seen = if let Some(grid) = self.grid.as_mut() {
+            let count = lattice.contacts.len().div_ceil(chunk);
+            if grid.count() != count {
+                *grid = GridStep::new(grid.layout.clone(), count, &self.inverse_mass);
+            }
+            grid.step(
+                &mut self.field,
+                GridInputs {
+                    u: &self.u,
+                    v: &self.v,
+                    stiffness_factor,
+                },
+                GridConstants {
+                    kn: law.springs.kn,
+                    kt: law.springs.kt,
+                    cn: self.damping.normal,
+                    ct: self.damping.tangential,
+                    radius: lattice.radius(),
+                    dt: self.dt,
+                },
+                watch,
+                [&mut self.u_next, &mut self.v_next],
+            )
+        } else {
+            self.general_step(lattice, law, stiffness_factor, watch, chunk)
+        };
+        self.finish_step();
+        seen
+    }
+
+    /// The general step's contact pass and advance (see [`StepItems`]).
+    fn general_step<W>(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        watch: W,
+        chunk: usize,
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
         if self.items.chunk != chunk {
             self.items = StepItems::new(lattice, chunk);
         }
@@ -317,22 +366,27 @@ impl Dynamics {
             }),
             chunk,
         };
-        let dt = self.dt;
-        let (t0, t1) = (self.time, self.time + dt);
-        let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let advance = Advance {
             u: &self.u,
             v: &self.v,
             inverse_mass: &self.inverse_mass,
-            dt,
+            dt: self.dt,
         };
-        let seen = self.items.step(
+        self.items.step(
             &mut self.field,
             pass,
             watch,
             advance,
             [&mut self.u_next, &mut self.v_next],
-        );
+        )
+    }
+
+    /// After the pass: the next state in place, the prescribed DOF and the
+    /// platen set, the clock advanced.
+    fn finish_step(&mut self) {
+        let dt = self.dt;
+        let (t0, t1) = (self.time, self.time + dt);
+        let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         std::mem::swap(&mut self.u, &mut self.u_next);
         std::mem::swap(&mut self.v, &mut self.v_next);
         for &(k, peak) in &self.prescribed {
@@ -355,7 +409,6 @@ impl Dynamics {
         }
         self.time = t1;
         self.steps += 1;
-        seen
     }
 
     /// Mass of each DOF (kg; kg·m² for the rotations).

@@ -11,6 +11,7 @@
 //! tolerance (a case's default) the damage is evaluated on the schedule of
 //! [`schedule`] instead of every `damage_interval` steps.
 
+mod grid;
 pub mod integrator;
 pub mod schedule;
 pub mod stable;

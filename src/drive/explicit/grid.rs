@@ -1,0 +1,712 @@
+//! The explicit step on the hexagonal grid of a lattice: where every
+//! contact joins a disc to its right, upper-left or upper-right neighbour
+//! on the rows of the packing (the lattices of [`Lattice`]'s rectangles and
+//! outlines, with any discs or contacts removed), the step runs over
+//! padded rows of slots, where each of the three orientations reaches its
+//! neighbour at a constant offset. The contact loop then reads contiguous
+//! arrays and no indices, and the compiler turns it into vector
+//! instructions ([`crate::simd`]).
+//!
+//! It computes what [`super::integrator`]'s general step computes, bit for
+//! bit: each contact's state by the same operations, and each disc's force
+//! summed in the order of its contacts (below-left, below-right, left,
+//! right, upper-left, upper-right: the lattice's contact order, which
+//! [`GridLayout::of`] checks). A slot without a contact has stiffness
+//! factor 0 and adds a zero, which leaves every sum unchanged (a sum that
+//! starts at +0 stays +0 or is unchanged by zeros), so the missing
+//! contacts change no bit either.
+
+use std::ops::Range;
+
+use crate::lattice::ids::ParticleId;
+use crate::lattice::Lattice;
+use crate::laws::contact::ContactField;
+
+/// No contact in a slot.
+const NONE: u32 = u32::MAX;
+
+/// The three orientations of a contact from its first disc: right,
+/// upper-left, upper-right.
+const ORIENTATIONS: usize = 3;
+
+/// The grid of a lattice: `m` slots a row (the longest row and padding),
+/// one padding row below the first and two above the last.
+#[derive(Clone, Debug)]
+pub(super) struct GridLayout {
+    /// Slots a row.
+    m: usize,
+    /// Rows of the lattice.
+    rows: usize,
+    /// Slot of each particle.
+    slot: Vec<u32>,
+    /// Each orientation's contact in each slot (its first disc's), or
+    /// [`NONE`].
+    contact: [Vec<u32>; ORIENTATIONS],
+    /// Each orientation's contact normal in each slot (0 without one).
+    nx: [Vec<f64>; ORIENTATIONS],
+    ny: [Vec<f64>; ORIENTATIONS],
+    /// First particle and first contact of each row (and the totals last).
+    row_particles: Vec<usize>,
+    row_contacts: Vec<usize>,
+    /// The particles in runs of consecutive slots, and the first run of
+    /// each row (and the count last).
+    particle_runs: Runs,
+    /// Each orientation's contacts in runs of consecutive slots.
+    contact_runs: [Runs; ORIENTATIONS],
+}
+
+/// Consecutive slots `slot..slot + len` that hold the particles or
+/// contacts `first, first + stride, ...`.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+struct Run {
+    first: usize,
+    slot: usize,
+    len: usize,
+    stride: usize,
+}
+
+/// Runs in the order of the slots, with the first run of each row.
+#[derive(Clone, Debug, Default)]
+struct Runs {
+    runs: Vec<Run>,
+    row_start: Vec<usize>,
+}
+
+impl Runs {
+    /// Of the slots `items(s)` (None: empty), row by row of `m` slots from
+    /// `base(0)`.
+    fn of(layout: &GridLayout, item: impl Fn(usize) -> Option<usize>) -> Self {
+        let mut out = Self::default();
+        for r in 0..layout.rows {
+            out.row_start.push(out.runs.len());
+            let base = layout.base(r as isize);
+            let mut open: Option<Run> = None;
+            for s in base..base + layout.m {
+                let next = item(s);
+                let joins = match (&open, next) {
+                    (Some(run), Some(x)) => {
+                        let last = run.first + (run.len - 1) * run.stride;
+                        x > last && (run.len == 1 || x - last == run.stride)
+                    }
+                    _ => false,
+                };
+                if joins {
+                    let run = open.as_mut().expect("an open run");
+                    let last = run.first + (run.len - 1) * run.stride;
+                    run.stride = next.expect("an item") - last;
+                    run.len += 1;
+                } else {
+                    out.runs.extend(open.take());
+                    open = next.map(|first| Run {
+                        first,
+                        slot: s,
+                        len: 1,
+                        stride: 1,
+                    });
+                }
+            }
+            out.runs.extend(open);
+        }
+        out.row_start.push(out.runs.len());
+        out
+    }
+
+    /// The runs of rows `rows`.
+    fn of_rows(&self, rows: Range<usize>) -> &[Run] {
+        &self.runs[self.row_start[rows.start]..self.row_start[rows.end]]
+    }
+}
+
+impl GridLayout {
+    /// First slot of `row` (-1 is the padding row below the first).
+    #[inline]
+    fn base(&self, row: isize) -> usize {
+        ((row + 1) as usize) * self.m + 1
+    }
+
+    /// Slots in all.
+    fn len(&self) -> usize {
+        (self.rows + 4) * self.m + 2
+    }
+
+    /// The slot offset from a disc of `row` to its neighbour of
+    /// orientation `o`.
+    #[inline]
+    fn offset(&self, o: usize, row: usize) -> usize {
+        let odd = row % 2;
+        match o {
+            0 => 1,
+            1 => self.m - 1 + odd,
+            _ => self.m + odd,
+        }
+    }
+
+    /// The grid of `lattice`, or None where one of its contacts is not
+    /// between grid neighbours from its first disc, its particles or
+    /// contacts are not in the order of the rows, or a disc's contacts are
+    /// not in the order of the grid's force sums.
+    pub(super) fn of(lattice: &Lattice) -> Option<Self> {
+        let (ps, cs) = (&lattice.particles, &lattice.contacts);
+        let (np, nc, rows) = (ps.len(), cs.len(), lattice.rows());
+        if np == 0 || nc == 0 || rows == 0 || u32::try_from(nc).is_err() {
+            return None;
+        }
+        let d = lattice.diameter;
+        let shift = |p: usize| {
+            if ps.row[p] % 2 == 1 {
+                0.5 * d
+            } else {
+                0.0
+            }
+        };
+        let reference = (0..np).map(|p| ps.x[p] - shift(p)).fold(f64::MAX, f64::min);
+        let mut col = Vec::with_capacity(np);
+        for p in 0..np {
+            let k = (ps.x[p] - shift(p) - reference) / d;
+            let c = k.round();
+            if (k - c).abs() > 1e-6 || !(0.0..1e9).contains(&c) {
+                return None;
+            }
+            col.push(c as usize);
+        }
+        let m = col.iter().max()? + 3;
+        let mut out = Self {
+            m,
+            rows,
+            slot: Vec::with_capacity(np),
+            contact: std::array::from_fn(|_| Vec::new()),
+            nx: std::array::from_fn(|_| Vec::new()),
+            ny: std::array::from_fn(|_| Vec::new()),
+            row_particles: Vec::new(),
+            row_contacts: Vec::new(),
+            particle_runs: Runs::default(),
+            contact_runs: std::array::from_fn(|_| Runs::default()),
+        };
+        let len = out.len();
+        out.contact = std::array::from_fn(|_| vec![NONE; len]);
+        out.nx = std::array::from_fn(|_| vec![0.0; len]);
+        out.ny = std::array::from_fn(|_| vec![0.0; len]);
+        let row_of = |p: usize| ps.row[p] as usize;
+        for p in 0..np {
+            if p > 0 && row_of(p) < row_of(p - 1) {
+                return None;
+            }
+            out.slot
+                .push((out.base(row_of(p) as isize) + col[p]) as u32);
+        }
+        let mut position = vec![[usize::MAX; 2]; nc];
+        for c in 0..nc {
+            let (i, j) = (cs.i[c].idx(), cs.j[c].idx());
+            if c > 0 && row_of(i) < row_of(cs.i[c - 1].idx()) {
+                return None;
+            }
+            let (si, sj) = (out.slot[i] as usize, out.slot[j] as usize);
+            let o = (0..ORIENTATIONS).find(|&o| {
+                si + out.offset(o, row_of(i)) == sj && row_of(j) == row_of(i) + usize::from(o > 0)
+            })?;
+            if out.contact[o][si] != NONE {
+                return None;
+            }
+            out.contact[o][si] = c as u32;
+            out.nx[o][si] = cs.nx[c];
+            out.ny[o][si] = cs.ny[c];
+            // The position of the contact in each disc's sum: on its first
+            // disc 3 (right), 4, 5; on its second 2 (left), 1, 0.
+            position[c] = [3 + o, [2, 1, 0][o]];
+        }
+        for p in 0..np {
+            let mut last = None;
+            for &c in lattice.contacts_of(ParticleId::from_usize(p)) {
+                let c = c.idx();
+                let at = position[c][usize::from(cs.i[c].idx() != p)];
+                if last.is_some_and(|l| l >= at) {
+                    return None;
+                }
+                last = Some(at);
+            }
+        }
+        out.row_particles = (0..=rows)
+            .map(|r| ps.row.partition_point(|&row| (row as usize) < r))
+            .collect();
+        let contact_rows: Vec<usize> = (0..nc).map(|c| row_of(cs.i[c].idx())).collect();
+        out.row_contacts = (0..=rows)
+            .map(|r| contact_rows.partition_point(|&row| row < r))
+            .collect();
+        let mut particle_at = vec![None; len];
+        for (p, &s) in out.slot.iter().enumerate() {
+            particle_at[s as usize] = Some(p);
+        }
+        out.particle_runs = Runs::of(&out, |s| particle_at[s]);
+        out.contact_runs = std::array::from_fn(|o| {
+            Runs::of(&out, |s| {
+                Some(out.contact[o][s]).filter(|&c| c != NONE).map(|c| c as usize)
+            })
+        });
+        Some(out)
+    }
+}
+
+/// The step's constants: the springs, the dashpots, the disc radius and the
+/// time step.
+#[derive(Copy, Clone, Debug)]
+pub(super) struct GridConstants {
+    pub kn: f64,
+    pub kt: f64,
+    pub cn: f64,
+    pub ct: f64,
+    pub radius: f64,
+    pub dt: f64,
+}
+
+/// One work item of the grid step: a range of rows, with its own copy of
+/// the slots it reads and writes.
+#[derive(Clone, Debug)]
+struct GridItem {
+    rows: Range<usize>,
+    /// First global slot of its arrays.
+    lo: usize,
+    /// Displacements and velocities of the slots (x, y, θ).
+    u: [Vec<f64>; 3],
+    v: [Vec<f64>; 3],
+    /// `1/m` of each slot's DOF.
+    inverse_mass: [Vec<f64>; 3],
+    /// Each orientation's stiffness factor, state and force on its first
+    /// disc, by slot.
+    factor: [Vec<f64>; ORIENTATIONS],
+    state: [[Vec<f64>; 4]; ORIENTATIONS],
+    force: [[Vec<f64>; 3]; ORIENTATIONS],
+}
+
+/// The grid step for a number of work items.
+#[derive(Clone, Debug)]
+pub(super) struct GridStep {
+    pub(super) layout: GridLayout,
+    items: Vec<GridItem>,
+}
+
+/// The displacements, velocities and `1/m` of every DOF (3 a particle), as
+/// a step reads them.
+#[derive(Copy, Clone)]
+pub(super) struct GridInputs<'a> {
+    pub u: &'a [f64],
+    pub v: &'a [f64],
+    pub stiffness_factor: &'a [f64],
+}
+
+impl GridStep {
+    /// On `layout`, in `count` work items of whole rows, for DOF of
+    /// `inverse_mass` (`1/m`, 3 a particle).
+    pub(super) fn new(layout: GridLayout, count: usize, inverse_mass: &[f64]) -> Self {
+        let rows = layout.rows;
+        let count = count.clamp(1, rows);
+        let items = (0..count)
+            .map(|k| {
+                let r = k * rows / count..(k + 1) * rows / count;
+                let lo = layout.base(r.start as isize - 1) - 1;
+                let hi = (layout.base(r.end as isize + 1) + layout.m).min(layout.len());
+                let n = hi - lo;
+                let zeros = || vec![0.0; n];
+                let mut im: [Vec<f64>; 3] = std::array::from_fn(|_| zeros());
+                for run in layout.particle_runs.of_rows(r.start.saturating_sub(1)..r.end) {
+                    for k in 0..run.len {
+                        for (a, im) in im.iter_mut().enumerate() {
+                            im[run.slot + k - lo] = inverse_mass[3 * (run.first + k) + a];
+                        }
+                    }
+                }
+                GridItem {
+                    rows: r,
+                    lo,
+                    u: std::array::from_fn(|_| zeros()),
+                    v: std::array::from_fn(|_| zeros()),
+                    inverse_mass: im,
+                    factor: std::array::from_fn(|_| zeros()),
+                    state: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
+                    force: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
+                }
+            })
+            .collect();
+        Self { layout, items }
+    }
+
+    /// Work items.
+    pub(super) fn count(&self) -> usize {
+        self.items.len()
+    }
+
+    /// One step from `at` into `field` and `next` (displacements and
+    /// velocities, every DOF advanced as if free); whether
+    /// `watch(c, δn, δt)` held for some contact.
+    pub(super) fn step<W>(
+        &mut self,
+        field: &mut ContactField,
+        at: GridInputs,
+        constants: GridConstants,
+        watch: W,
+        [u_next, v_next]: [&mut [f64]; 2],
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
+        use rayon::prelude::*;
+        let layout = &self.layout;
+        let nc = layout.row_contacts[layout.rows];
+        for a in [
+            &mut field.dn,
+            &mut field.dt,
+            &mut field.normal,
+            &mut field.shear,
+        ] {
+            a.resize(nc, 0.0);
+        }
+        // Each item's share of the field and of the next state.
+        let mut shares = Vec::with_capacity(self.items.len());
+        let (mut dn, mut dt, mut normal, mut shear) = (
+            field.dn.as_mut_slice(),
+            field.dt.as_mut_slice(),
+            field.normal.as_mut_slice(),
+            field.shear.as_mut_slice(),
+        );
+        let (mut un, mut vn) = (u_next, v_next);
+        for item in &self.items {
+            let contacts = layout.row_contacts[item.rows.end] - layout.row_contacts[item.rows.start];
+            let dofs = 3
+                * (layout.row_particles[item.rows.end] - layout.row_particles[item.rows.start]);
+            shares.push((
+                [
+                    take(&mut dn, contacts),
+                    take(&mut dt, contacts),
+                    take(&mut normal, contacts),
+                    take(&mut shear, contacts),
+                ],
+                [take(&mut un, dofs), take(&mut vn, dofs)],
+            ));
+        }
+        self.items
+            .par_iter_mut()
+            .zip(shares)
+            .map(|(item, (field, next))| item.step(layout, at, constants, &watch, field, next))
+            .reduce(|| false, |a, b| a || b)
+    }
+}
+
+impl GridItem {
+    /// This item's part of [`GridStep::step`].
+    fn step<W>(
+        &mut self,
+        layout: &GridLayout,
+        at: GridInputs,
+        k: GridConstants,
+        watch: &W,
+        field: [&mut [f64]; 4],
+        [u_next, v_next]: [&mut [f64]; 2],
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
+        let lo = self.lo;
+        let (first, end) = (self.rows.start, self.rows.end);
+        // The contacts it evaluates: its rows' and the row below's (whose
+        // upward contacts reach its first row).
+        let from = first.saturating_sub(1);
+        // Its slots: the rows it reads, from the one below to the one above.
+        let read = from..(end + 1).min(layout.rows);
+        for run in layout.particle_runs.of_rows(read) {
+            let s = run.slot - lo;
+            let dofs = 3 * run.first..3 * (run.first + run.len);
+            let ([ux, uy, ut], [vx, vy, vt]) = (&mut self.u, &mut self.v);
+            let (ux, uy, ut) = (&mut ux[s..s + run.len], &mut uy[s..s + run.len], &mut ut[s..s + run.len]);
+            for (k, q) in at.u[dofs.clone()].chunks_exact(3).enumerate() {
+                (ux[k], uy[k], ut[k]) = (q[0], q[1], q[2]);
+            }
+            let (vx, vy, vt) = (&mut vx[s..s + run.len], &mut vy[s..s + run.len], &mut vt[s..s + run.len]);
+            for (k, q) in at.v[dofs].chunks_exact(3).enumerate() {
+                (vx[k], vy[k], vt[k]) = (q[0], q[1], q[2]);
+            }
+        }
+        let (m, arch) = (layout.m, pulp::Arch::new());
+        for o in 0..ORIENTATIONS {
+            for run in layout.contact_runs[o].of_rows(from..end) {
+                let factor = &mut self.factor[o][run.slot - lo..run.slot - lo + run.len];
+                for (k, f) in factor.iter_mut().enumerate() {
+                    *f = at.stiffness_factor[run.first + k * run.stride];
+                }
+            }
+        }
+        for r in from..end {
+            let base = layout.base(r as isize);
+            for o in 0..ORIENTATIONS {
+                let off = layout.offset(o, r);
+                let (a, b) = (base - lo, base - lo + off);
+                let [dn, dt, normal, shear] = &mut self.state[o];
+                let [fx, fy, fm] = &mut self.force[o];
+                let pass = ContactRow {
+                    k,
+                    nx: &layout.nx[o][base..base + m],
+                    ny: &layout.ny[o][base..base + m],
+                    factor: &self.factor[o][a..a + m],
+                    u: [&self.u[0], &self.u[1], &self.u[2]].map(|x| [&x[a..a + m], &x[b..b + m]]),
+                    v: [&self.v[0], &self.v[1], &self.v[2]].map(|x| [&x[a..a + m], &x[b..b + m]]),
+                    state: [
+                        &mut dn[a..a + m],
+                        &mut dt[a..a + m],
+                        &mut normal[a..a + m],
+                        &mut shear[a..a + m],
+                    ],
+                    force: [&mut fx[a..a + m], &mut fy[a..a + m], &mut fm[a..a + m]],
+                };
+                crate::simd::run(arch, pass);
+            }
+        }
+        // The field of its own rows, and the watch.
+        let c0 = layout.row_contacts[first];
+        let [f_dn, f_dt, f_normal, f_shear] = field;
+        let mut seen = false;
+        for o in 0..ORIENTATIONS {
+            let [dn, dt, normal, shear] = &self.state[o];
+            for run in layout.contact_runs[o].of_rows(first..end) {
+                let s = run.slot - lo;
+                let (dn, dt) = (&dn[s..s + run.len], &dt[s..s + run.len]);
+                let (normal, shear) = (&normal[s..s + run.len], &shear[s..s + run.len]);
+                for k in 0..run.len {
+                    let c = run.first + k * run.stride;
+                    let i = c - c0;
+                    f_dn[i] = dn[k];
+                    f_dt[i] = dt[k];
+                    f_normal[i] = normal[k];
+                    f_shear[i] = shear[k];
+                    seen |= watch(c, dn[k], dt[k]);
+                }
+            }
+        }
+        // Each disc's force in the order of its contacts, and the leapfrog.
+        let p0 = layout.row_particles[first];
+        for r in first..end {
+            let base = layout.base(r as isize);
+            // Below the first row: the padding row's zeros.
+            let below = |o: usize| {
+                if r == 0 {
+                    m
+                } else {
+                    layout.offset(o, r - 1)
+                }
+            };
+            let a = base - lo;
+            let (bl, br) = (a - below(2), a - below(1));
+            for dof in 0..3 {
+                let sign = if dof == 2 { 1.0 } else { -1.0 };
+                let [f0, f1, f2] = [&self.force[0][dof], &self.force[1][dof], &self.force[2][dof]];
+                let sums = DiscRow {
+                    sign,
+                    dt: k.dt,
+                    below_left: &f2[bl..bl + m],
+                    below_right: &f1[br..br + m],
+                    left: &f0[a - 1..a - 1 + m],
+                    right: &f0[a..a + m],
+                    up_left: &f1[a..a + m],
+                    up_right: &f2[a..a + m],
+                    inverse_mass: &self.inverse_mass[dof][a..a + m],
+                    u: &mut self.u[dof][a..a + m],
+                    v: &mut self.v[dof][a..a + m],
+                };
+                crate::simd::run(arch, sums);
+            }
+        }
+        for run in layout.particle_runs.of_rows(first..end) {
+            let s = run.slot - lo;
+            let dofs = 3 * (run.first - p0)..3 * (run.first - p0 + run.len);
+            let [ux, uy, ut] = &self.u;
+            let (ux, uy, ut) = (&ux[s..s + run.len], &uy[s..s + run.len], &ut[s..s + run.len]);
+            for (k, q) in u_next[dofs.clone()].chunks_exact_mut(3).enumerate() {
+                (q[0], q[1], q[2]) = (ux[k], uy[k], ut[k]);
+            }
+            let [vx, vy, vt] = &self.v;
+            let (vx, vy, vt) = (&vx[s..s + run.len], &vy[s..s + run.len], &vt[s..s + run.len]);
+            for (k, q) in v_next[dofs].chunks_exact_mut(3).enumerate() {
+                (q[0], q[1], q[2]) = (vx[k], vy[k], vt[k]);
+            }
+        }
+        seen
+    }
+}
+
+/// The first `n` of `s`, which keeps the rest.
+fn take<'a>(s: &mut &'a mut [f64], n: usize) -> &'a mut [f64] {
+    let (mine, rest) = std::mem::take(s).split_at_mut(n);
+    *s = rest;
+    mine
+}
+
+/// One row of one orientation's contacts: each contact's state from its
+/// discs' displacements and velocities (`u[a] = [first, second]` discs'
+/// DOF `a`), as [`crate::laws::contact`]'s kernel computes it, and its
+/// force on its first disc.
+struct ContactRow<'a> {
+    k: GridConstants,
+    nx: &'a [f64],
+    ny: &'a [f64],
+    factor: &'a [f64],
+    u: [[&'a [f64]; 2]; 3],
+    v: [[&'a [f64]; 2]; 3],
+    state: [&'a mut [f64]; 4],
+    force: [&'a mut [f64]; 3],
+}
+
+impl pulp::WithSimd for ContactRow<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let [[ux0, ux1], [uy0, uy1], [ut0, ut1]] = self.u;
+        let [[vx0, vx1], [vy0, vy1], [vt0, vt1]] = self.v;
+        let [dn, dt, normal, shear] = self.state;
+        let [fx, fy, fm] = self.force;
+        contact_row(
+            self.k,
+            [self.nx, self.ny, self.factor],
+            [ux0, ux1, uy0, uy1, ut0, ut1],
+            [vx0, vx1, vy0, vy1, vt0, vt1],
+            [dn, dt, normal, shear, fx, fy, fm],
+        );
+    }
+}
+
+/// [`ContactRow`]'s loop: each slice its own argument, so that the
+/// compiler knows the outputs apart from the inputs and vectorizes.
+#[inline(always)]
+fn contact_row(
+    k: GridConstants,
+    [nx, ny, factor]: [&[f64]; 3],
+    [ux0, ux1, uy0, uy1, ut0, ut1]: [&[f64]; 6],
+    [vx0, vx1, vy0, vy1, vt0, vt1]: [&[f64]; 6],
+    [a, b, c, d, e, f, g]: [&mut [f64]; 7],
+) {
+    contact_loop(
+        k, nx, ny, factor, ux0, ux1, uy0, uy1, ut0, ut1, vx0, vx1, vy0, vy1, vt0, vt1, a, b, c,
+        d, e, f, g,
+    );
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn contact_loop(
+    k: GridConstants,
+    nx: &[f64],
+    ny: &[f64],
+    factor: &[f64],
+    ux0: &[f64],
+    ux1: &[f64],
+    uy0: &[f64],
+    uy1: &[f64],
+    ut0: &[f64],
+    ut1: &[f64],
+    vx0: &[f64],
+    vx1: &[f64],
+    vy0: &[f64],
+    vy1: &[f64],
+    vt0: &[f64],
+    vt1: &[f64],
+    a: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+    d: &mut [f64],
+    e: &mut [f64],
+    f: &mut [f64],
+    g: &mut [f64],
+) {
+    let n = factor.len();
+    let (nx, ny) = (&nx[..n], &ny[..n]);
+    let (ux0, ux1, uy0, uy1, ut0, ut1) = (&ux0[..n], &ux1[..n], &uy0[..n], &uy1[..n], &ut0[..n], &ut1[..n]);
+    let (vx0, vx1, vy0, vy1, vt0, vt1) = (&vx0[..n], &vx1[..n], &vy0[..n], &vy1[..n], &vt0[..n], &vt1[..n]);
+    let (a, b, c, d) = (&mut a[..n], &mut b[..n], &mut c[..n], &mut d[..n]);
+    let (e, f, g) = (&mut e[..n], &mut f[..n], &mut g[..n]);
+    for l in 0..n {
+        let x = contact(
+            k,
+            [nx[l], ny[l], factor[l]],
+            [ux0[l], ux1[l], uy0[l], uy1[l], ut0[l], ut1[l]],
+            [vx0[l], vx1[l], vy0[l], vy1[l], vt0[l], vt1[l]],
+        );
+        a[l] = x[0];
+        b[l] = x[1];
+        c[l] = x[2];
+        d[l] = x[3];
+        e[l] = x[4];
+        f[l] = x[5];
+        g[l] = x[6];
+    }
+}
+
+/// One contact of [`contact_row`]: from its normal, stiffness factor and
+/// its discs' DOF (`[x first, x second, y first, y second, θ first,
+/// θ second]`), its `δn, δt, N, T` and its force and moment on its first
+/// disc.
+#[inline(always)]
+fn contact(k: GridConstants, [nx, ny, factor]: [f64; 3], u: [f64; 6], v: [f64; 6]) -> [f64; 7] {
+    let GridConstants {
+        kn, kt, cn, ct, radius, ..
+    } = k;
+    let (dx, dy) = (u[1] - u[0], u[3] - u[2]);
+    let dn = dx * nx + dy * ny;
+    let dt = -dx * ny + dy * nx - radius * (u[4] + u[5]);
+    let s = 1.0 - (1.0 - factor);
+    let (normal, shear) = (s * kn * dn, s * kt * dt);
+    let (wx, wy) = (v[1] - v[0], v[3] - v[2]);
+    let vn = wx * nx + wy * ny;
+    let vt = -wx * ny + wy * nx - radius * (v[4] + v[5]);
+    // The dashpots of an intact contact: a select, not a branch.
+    let intact = factor > 0.0;
+    let (damped_n, damped_t) = (normal + cn * vn, shear + ct * vt);
+    let normal = if intact { damped_n } else { normal };
+    let shear = if intact { damped_t } else { shear };
+    [
+        dn,
+        dt,
+        normal,
+        shear,
+        normal * nx - shear * ny,
+        normal * ny + shear * nx,
+        shear * radius,
+    ]
+}
+
+/// One row of discs, one DOF: the force from its six neighbours' contacts
+/// (`sign` on those where it is the second disc: -1 for the forces, +1 for
+/// the moment), then the leapfrog of `u` and `v` in place.
+struct DiscRow<'a> {
+    sign: f64,
+    dt: f64,
+    below_left: &'a [f64],
+    below_right: &'a [f64],
+    left: &'a [f64],
+    right: &'a [f64],
+    up_left: &'a [f64],
+    up_right: &'a [f64],
+    inverse_mass: &'a [f64],
+    u: &'a mut [f64],
+    v: &'a mut [f64],
+}
+
+impl pulp::WithSimd for DiscRow<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let n = self.u.len();
+        let (bl, br, left) = (&self.below_left[..n], &self.below_right[..n], &self.left[..n]);
+        let (right, ul, ur) = (&self.right[..n], &self.up_left[..n], &self.up_right[..n]);
+        let (im, u, v) = (&self.inverse_mass[..n], &mut self.u[..n], &mut self.v[..n]);
+        let (sign, dt) = (self.sign, self.dt);
+        for l in 0..n {
+            let mut f = 0.0;
+            f += sign * bl[l];
+            f += sign * br[l];
+            f += sign * left[l];
+            f += right[l];
+            f += ul[l];
+            f += ur[l];
+            v[l] += dt * f * im[l];
+            u[l] += dt * v[l];
+        }
+    }
+}
