@@ -84,7 +84,7 @@ fn steps(c: &mut Criterion) {
             demfat::drive::explicit::schedule::DamageSchedule::new(&model, &peak.field, 0.003);
         // A field to watch from (the benches before may have been skipped).
         d.step(&model.lattice, &model.law, tracker.factors());
-        schedule.evaluated(&d.field);
+        schedule.evaluated(d.field());
         g.bench_function(
             format!("{threads} thread(s), motion and the schedule's look"),
             |b| {

@@ -63,7 +63,7 @@ fn main() {
             // The steps' damage evaluation: ε̄⁺ of the pairs, their means
             // on the contacts, then Y and D.
             let t = Instant::now();
-            peak_equivalent_strains_into(model.pair_inputs(&state, &d.field), &mut plus);
+            peak_equivalent_strains_into(model.pair_inputs(&state, d.field()), &mut plus);
             t_pairs += t.elapsed();
             let t = Instant::now();
             for (c, m) in means.iter_mut().enumerate() {
@@ -86,7 +86,7 @@ fn main() {
         let (mut pairs, mut strains) = (PairField::default(), ContactStrains::default());
         let t = Instant::now();
         for _ in 0..200 {
-            pairs.evaluate_into(model.pair_inputs(&state, &d.field));
+            pairs.evaluate_into(model.pair_inputs(&state, d.field()));
             strains.average_into(&model.lattice, &pairs);
         }
         let t_full = t.elapsed();

@@ -133,11 +133,11 @@ fn energy_is_conserved_without_damping_and_damage() {
         0.8 * limit,
     );
     // Scale the start velocity so that the motion is a few peak displacements a period.
-    d.v = peak.u.iter().map(|x| x * 1e5).collect();
+    d.set_velocities(peak.u.iter().map(|x| x * 1e5).collect());
     let factors = state.stiffness_factors();
     let springs = |d: &Dynamics| -> f64 {
         (0..model.lattice.contacts.len())
-            .map(|c| model.law.energy(0.0, d.field.dn[c], d.field.dt[c]))
+            .map(|c| model.law.energy(0.0, d.field().dn[c], d.field().dt[c]))
             .sum()
     };
     // Total energy at full steps (kinetic from the mean of the two half-step
@@ -145,16 +145,16 @@ fn energy_is_conserved_without_damping_and_damage() {
     // product), which a linear system keeps to round-off.
     let (mut total, mut invariant) = (Vec::new(), Vec::new());
     for _ in 0..100_000 {
-        let before = d.v.clone();
+        let before = d.v().to_vec();
         d.step(&model.lattice, &model.law, &factors);
         let mean: Vec<f64> = before
             .iter()
-            .zip(&d.v)
+            .zip(d.v())
             .map(|(a, b)| 0.5 * (a + b))
             .collect();
         let product: f64 = before
             .iter()
-            .zip(&d.v)
+            .zip(d.v())
             .zip(d.mass_per_dof())
             .map(|((a, b), m)| 0.5 * m * a * b)
             .sum();
@@ -487,8 +487,7 @@ fn the_steps_damage_kernel_matches_the_full_pair_evaluation_bit_for_bit() {
     let mut full = demfat::drive::explicit::DamageTracker::new(&model, &state);
     let mut lean = full.clone();
     let factors = full.factors().to_vec();
-    d.field
-        .evaluate_into(&model.lattice, &model.law, &factors, &d.u, None);
+    d.set_static_field(&model.lattice, &model.law, &factors);
     full.update(&model, &mut full_state, &d, false, true);
     lean.update(&model, &mut lean_state, &d, false, false);
     assert!(
@@ -990,14 +989,14 @@ fn the_schedule_watches_the_contacts_in_the_steps_own_pass() {
     let mut schedule = DamageSchedule::new(&model, &peak.field, 0.003);
     assert!(schedule.watch(&model).is_none(), "due before the first");
     d.step(&model.lattice, &model.law, &factors);
-    schedule.evaluated(&d.field);
+    schedule.evaluated(d.field());
     let (mut due, mut quiet) = (0, 0);
     for _ in 0..400 {
         let moved = schedule.watch(&model).unwrap();
         let watched = d.step_watching(&model.lattice, &model.law, &factors, moved);
-        assert_eq!(watched, schedule.is_due(&model, &d.field));
+        assert_eq!(watched, schedule.is_due(&model, d.field()));
         if watched {
-            schedule.evaluated(&d.field);
+            schedule.evaluated(d.field());
             due += 1;
         } else {
             quiet += 1;

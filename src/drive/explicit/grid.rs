@@ -239,7 +239,9 @@ impl GridLayout {
         out.particle_runs = Runs::of(&out, |s| particle_at[s]);
         out.contact_runs = std::array::from_fn(|o| {
             Runs::of(&out, |s| {
-                Some(out.contact[o][s]).filter(|&c| c != NONE).map(|c| c as usize)
+                Some(out.contact[o][s])
+                    .filter(|&c| c != NONE)
+                    .map(|c| c as usize)
             })
         });
         Some(out)
@@ -259,7 +261,10 @@ pub(super) struct GridConstants {
 }
 
 /// One work item of the grid step: a range of rows, with its own copy of
-/// the slots it reads and writes.
+/// the slots it reads and writes. It holds the state of its rows from step
+/// to step, and copies of the rows next to them (the row below, whose
+/// upward contacts reach its first row, and the row above), which
+/// [`GridStep::exchange`] brings up to date after each step.
 #[derive(Clone, Debug)]
 struct GridItem {
     rows: Range<usize>,
@@ -277,56 +282,70 @@ struct GridItem {
     force: [[Vec<f64>; 3]; ORIENTATIONS],
 }
 
-/// The grid step for a number of work items.
+impl GridItem {
+    /// The rows it reads: its own and the rows next to them.
+    fn read(&self, layout: &GridLayout) -> Range<usize> {
+        self.rows.start.saturating_sub(1)..(self.rows.end + 1).min(layout.rows)
+    }
+
+    /// Its local slots of `row`.
+    fn row(&self, layout: &GridLayout, row: usize) -> Range<usize> {
+        let base = layout.base(row as isize) - self.lo;
+        base..base + layout.m
+    }
+}
+
+/// The grid step for a number of work items, which holds the motion's
+/// state between steps: the displacements and velocities of every disc and
+/// the contact states of the last step.
 #[derive(Clone, Debug)]
 pub(super) struct GridStep {
     pub(super) layout: GridLayout,
     items: Vec<GridItem>,
-}
-
-/// The displacements, velocities and `1/m` of every DOF (3 a particle), as
-/// a step reads them.
-#[derive(Copy, Clone)]
-pub(super) struct GridInputs<'a> {
-    pub u: &'a [f64],
-    pub v: &'a [f64],
-    pub stiffness_factor: &'a [f64],
+    /// Work item and local slot of each particle.
+    at: Vec<(u32, u32)>,
 }
 
 impl GridStep {
     /// On `layout`, in `count` work items of whole rows, for DOF of
-    /// `inverse_mass` (`1/m`, 3 a particle).
+    /// `inverse_mass` (`1/m`, 3 a particle), at rest.
     pub(super) fn new(layout: GridLayout, count: usize, inverse_mass: &[f64]) -> Self {
         let rows = layout.rows;
         let count = count.clamp(1, rows);
-        let items = (0..count)
+        let items: Vec<GridItem> = (0..count)
             .map(|k| {
                 let r = k * rows / count..(k + 1) * rows / count;
                 let lo = layout.base(r.start as isize - 1) - 1;
                 let hi = (layout.base(r.end as isize + 1) + layout.m).min(layout.len());
                 let n = hi - lo;
                 let zeros = || vec![0.0; n];
-                let mut im: [Vec<f64>; 3] = std::array::from_fn(|_| zeros());
-                for run in layout.particle_runs.of_rows(r.start.saturating_sub(1)..r.end) {
-                    for k in 0..run.len {
-                        for (a, im) in im.iter_mut().enumerate() {
-                            im[run.slot + k - lo] = inverse_mass[3 * (run.first + k) + a];
-                        }
-                    }
-                }
                 GridItem {
                     rows: r,
                     lo,
                     u: std::array::from_fn(|_| zeros()),
                     v: std::array::from_fn(|_| zeros()),
-                    inverse_mass: im,
+                    inverse_mass: std::array::from_fn(|_| zeros()),
                     factor: std::array::from_fn(|_| zeros()),
                     state: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
                     force: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
                 }
             })
             .collect();
-        Self { layout, items }
+        let mut at = vec![(0, 0); layout.slot.len()];
+        for (k, item) in items.iter().enumerate() {
+            for run in layout.particle_runs.of_rows(item.rows.clone()) {
+                for l in 0..run.len {
+                    at[run.first + l] = (k as u32, (run.slot + l - item.lo) as u32);
+                }
+            }
+        }
+        let mut out = Self { layout, items, at };
+        out.for_each_read_slot(|item, s, p| {
+            for a in 0..3 {
+                item.inverse_mass[a][s] = inverse_mass[3 * p + a];
+            }
+        });
+        out
     }
 
     /// Work items.
@@ -334,59 +353,121 @@ impl GridStep {
         self.items.len()
     }
 
-    /// One step from `at` into `field` and `next` (displacements and
-    /// velocities, every DOF advanced as if free); whether
-    /// `watch(c, δn, δt)` held for some contact.
+    /// `f(item, local slot, particle)` for every slot that an item reads.
+    fn for_each_read_slot(&mut self, mut f: impl FnMut(&mut GridItem, usize, usize)) {
+        for item in &mut self.items {
+            let read = item.read(&self.layout);
+            for run in self.layout.particle_runs.of_rows(read) {
+                for l in 0..run.len {
+                    let s = run.slot + l - item.lo;
+                    f(item, s, run.first + l);
+                }
+            }
+        }
+    }
+
+    /// Sets the displacements and velocities of every DOF (3 a particle).
+    pub(super) fn load(&mut self, u: &[f64], v: &[f64]) {
+        self.for_each_read_slot(|item, s, p| {
+            for a in 0..3 {
+                item.u[a][s] = u[3 * p + a];
+                item.v[a][s] = v[3 * p + a];
+            }
+        });
+    }
+
+    /// Sets DOF `dof` (3 a particle) of its disc's own item; the copies in
+    /// the other items follow at the next [`Self::exchange`].
+    #[inline]
+    pub(super) fn set(&mut self, dof: usize, u: f64, v: f64) {
+        let (k, s) = self.at[dof / 3];
+        let item = &mut self.items[k as usize];
+        item.u[dof % 3][s as usize] = u;
+        item.v[dof % 3][s as usize] = v;
+    }
+
+    /// The displacements (`velocities`: the velocities) of every DOF.
+    pub(super) fn motion(&self, velocities: bool) -> Vec<f64> {
+        let mut out = vec![0.0; 3 * self.at.len()];
+        for (p, &(k, s)) in self.at.iter().enumerate() {
+            let item = &self.items[k as usize];
+            let x = if velocities { &item.v } else { &item.u };
+            for a in 0..3 {
+                out[3 * p + a] = x[a][s as usize];
+            }
+        }
+        out
+    }
+
+    /// The contact field of the last step (the field of its start).
+    pub(super) fn field(&self) -> ContactField {
+        let layout = &self.layout;
+        let nc = layout.row_contacts[layout.rows];
+        let mut field = ContactField {
+            dn: vec![0.0; nc],
+            dt: vec![0.0; nc],
+            normal: vec![0.0; nc],
+            shear: vec![0.0; nc],
+        };
+        for item in &self.items {
+            for o in 0..ORIENTATIONS {
+                let [dn, dt, normal, shear] = &item.state[o];
+                for run in layout.contact_runs[o].of_rows(item.rows.clone()) {
+                    let s = run.slot - item.lo;
+                    for l in 0..run.len {
+                        let c = run.first + l * run.stride;
+                        field.dn[c] = dn[s + l];
+                        field.dt[c] = dt[s + l];
+                        field.normal[c] = normal[s + l];
+                        field.shear[c] = shear[s + l];
+                    }
+                }
+            }
+        }
+        field
+    }
+
+    /// Brings each item's copies of its neighbours' rows up to date.
+    pub(super) fn exchange(&mut self) {
+        let layout = &self.layout;
+        for k in 1..self.items.len() {
+            let (done, rest) = self.items.split_at_mut(k);
+            let (below, item) = (&mut done[k - 1], &mut rest[0]);
+            // The row under `item` is `below`'s last; the row over `below`
+            // is `item`'s first.
+            let row = item.rows.start;
+            copy_row(layout, below, item, row - 1);
+            copy_row(layout, item, below, row);
+        }
+    }
+
+    /// One step: every contact's state and every DOF advanced as if free,
+    /// in place; whether `watch(c, δn, δt)` held for some contact.
+    /// [`Self::exchange`] must follow before the next.
     pub(super) fn step<W>(
         &mut self,
-        field: &mut ContactField,
-        at: GridInputs,
+        stiffness_factor: &[f64],
         constants: GridConstants,
         watch: W,
-        [u_next, v_next]: [&mut [f64]; 2],
     ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
         use rayon::prelude::*;
         let layout = &self.layout;
-        let nc = layout.row_contacts[layout.rows];
-        for a in [
-            &mut field.dn,
-            &mut field.dt,
-            &mut field.normal,
-            &mut field.shear,
-        ] {
-            a.resize(nc, 0.0);
-        }
-        // Each item's share of the field and of the next state.
-        let mut shares = Vec::with_capacity(self.items.len());
-        let (mut dn, mut dt, mut normal, mut shear) = (
-            field.dn.as_mut_slice(),
-            field.dt.as_mut_slice(),
-            field.normal.as_mut_slice(),
-            field.shear.as_mut_slice(),
-        );
-        let (mut un, mut vn) = (u_next, v_next);
-        for item in &self.items {
-            let contacts = layout.row_contacts[item.rows.end] - layout.row_contacts[item.rows.start];
-            let dofs = 3
-                * (layout.row_particles[item.rows.end] - layout.row_particles[item.rows.start]);
-            shares.push((
-                [
-                    take(&mut dn, contacts),
-                    take(&mut dt, contacts),
-                    take(&mut normal, contacts),
-                    take(&mut shear, contacts),
-                ],
-                [take(&mut un, dofs), take(&mut vn, dofs)],
-            ));
-        }
         self.items
             .par_iter_mut()
-            .zip(shares)
-            .map(|(item, (field, next))| item.step(layout, at, constants, &watch, field, next))
+            .map(|item| item.step(layout, stiffness_factor, constants, &watch))
             .reduce(|| false, |a, b| a || b)
+    }
+}
+
+/// Copies the displacements and velocities of `row` from `from` to `to`.
+fn copy_row(layout: &GridLayout, from: &GridItem, to: &mut GridItem, row: usize) {
+    let (a, b) = (from.row(layout, row), to.row(layout, row));
+    for x in 0..3 {
+        to.u[x][b.clone()].copy_from_slice(&from.u[x][a.clone()]);
+        to.v[x][b.clone()].copy_from_slice(&from.v[x][a.clone()]);
     }
 }
 
@@ -395,11 +476,9 @@ impl GridItem {
     fn step<W>(
         &mut self,
         layout: &GridLayout,
-        at: GridInputs,
+        stiffness_factor: &[f64],
         k: GridConstants,
         watch: &W,
-        field: [&mut [f64]; 4],
-        [u_next, v_next]: [&mut [f64]; 2],
     ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
@@ -409,27 +488,12 @@ impl GridItem {
         // The contacts it evaluates: its rows' and the row below's (whose
         // upward contacts reach its first row).
         let from = first.saturating_sub(1);
-        // Its slots: the rows it reads, from the one below to the one above.
-        let read = from..(end + 1).min(layout.rows);
-        for run in layout.particle_runs.of_rows(read) {
-            let s = run.slot - lo;
-            let dofs = 3 * run.first..3 * (run.first + run.len);
-            let ([ux, uy, ut], [vx, vy, vt]) = (&mut self.u, &mut self.v);
-            let (ux, uy, ut) = (&mut ux[s..s + run.len], &mut uy[s..s + run.len], &mut ut[s..s + run.len]);
-            for (k, q) in at.u[dofs.clone()].chunks_exact(3).enumerate() {
-                (ux[k], uy[k], ut[k]) = (q[0], q[1], q[2]);
-            }
-            let (vx, vy, vt) = (&mut vx[s..s + run.len], &mut vy[s..s + run.len], &mut vt[s..s + run.len]);
-            for (k, q) in at.v[dofs].chunks_exact(3).enumerate() {
-                (vx[k], vy[k], vt[k]) = (q[0], q[1], q[2]);
-            }
-        }
         let (m, arch) = (layout.m, pulp::Arch::new());
         for o in 0..ORIENTATIONS {
             for run in layout.contact_runs[o].of_rows(from..end) {
                 let factor = &mut self.factor[o][run.slot - lo..run.slot - lo + run.len];
-                for (k, f) in factor.iter_mut().enumerate() {
-                    *f = at.stiffness_factor[run.first + k * run.stride];
+                for (l, f) in factor.iter_mut().enumerate() {
+                    *f = stiffness_factor[run.first + l * run.stride];
                 }
             }
         }
@@ -458,29 +522,19 @@ impl GridItem {
                 crate::simd::run(arch, pass);
             }
         }
-        // The field of its own rows, and the watch.
-        let c0 = layout.row_contacts[first];
-        let [f_dn, f_dt, f_normal, f_shear] = field;
+        // The watch on its own rows' contacts.
         let mut seen = false;
         for o in 0..ORIENTATIONS {
-            let [dn, dt, normal, shear] = &self.state[o];
+            let [dn, dt, ..] = &self.state[o];
             for run in layout.contact_runs[o].of_rows(first..end) {
                 let s = run.slot - lo;
                 let (dn, dt) = (&dn[s..s + run.len], &dt[s..s + run.len]);
-                let (normal, shear) = (&normal[s..s + run.len], &shear[s..s + run.len]);
-                for k in 0..run.len {
-                    let c = run.first + k * run.stride;
-                    let i = c - c0;
-                    f_dn[i] = dn[k];
-                    f_dt[i] = dt[k];
-                    f_normal[i] = normal[k];
-                    f_shear[i] = shear[k];
-                    seen |= watch(c, dn[k], dt[k]);
+                for l in 0..run.len {
+                    seen |= watch(run.first + l * run.stride, dn[l], dt[l]);
                 }
             }
         }
         // Each disc's force in the order of its contacts, and the leapfrog.
-        let p0 = layout.row_particles[first];
         for r in first..end {
             let base = layout.base(r as isize);
             // Below the first row: the padding row's zeros.
@@ -495,7 +549,11 @@ impl GridItem {
             let (bl, br) = (a - below(2), a - below(1));
             for dof in 0..3 {
                 let sign = if dof == 2 { 1.0 } else { -1.0 };
-                let [f0, f1, f2] = [&self.force[0][dof], &self.force[1][dof], &self.force[2][dof]];
+                let [f0, f1, f2] = [
+                    &self.force[0][dof],
+                    &self.force[1][dof],
+                    &self.force[2][dof],
+                ];
                 let sums = DiscRow {
                     sign,
                     dt: k.dt,
@@ -512,29 +570,8 @@ impl GridItem {
                 crate::simd::run(arch, sums);
             }
         }
-        for run in layout.particle_runs.of_rows(first..end) {
-            let s = run.slot - lo;
-            let dofs = 3 * (run.first - p0)..3 * (run.first - p0 + run.len);
-            let [ux, uy, ut] = &self.u;
-            let (ux, uy, ut) = (&ux[s..s + run.len], &uy[s..s + run.len], &ut[s..s + run.len]);
-            for (k, q) in u_next[dofs.clone()].chunks_exact_mut(3).enumerate() {
-                (q[0], q[1], q[2]) = (ux[k], uy[k], ut[k]);
-            }
-            let [vx, vy, vt] = &self.v;
-            let (vx, vy, vt) = (&vx[s..s + run.len], &vy[s..s + run.len], &vt[s..s + run.len]);
-            for (k, q) in v_next[dofs].chunks_exact_mut(3).enumerate() {
-                (q[0], q[1], q[2]) = (vx[k], vy[k], vt[k]);
-            }
-        }
         seen
     }
-}
-
-/// The first `n` of `s`, which keeps the rest.
-fn take<'a>(s: &mut &'a mut [f64], n: usize) -> &'a mut [f64] {
-    let (mine, rest) = std::mem::take(s).split_at_mut(n);
-    *s = rest;
-    mine
 }
 
 /// One row of one orientation's contacts: each contact's state from its
@@ -582,8 +619,8 @@ fn contact_row(
     [a, b, c, d, e, f, g]: [&mut [f64]; 7],
 ) {
     contact_loop(
-        k, nx, ny, factor, ux0, ux1, uy0, uy1, ut0, ut1, vx0, vx1, vy0, vy1, vt0, vt1, a, b, c,
-        d, e, f, g,
+        k, nx, ny, factor, ux0, ux1, uy0, uy1, ut0, ut1, vx0, vx1, vy0, vy1, vt0, vt1, a, b, c, d,
+        e, f, g,
     );
 }
 
@@ -616,8 +653,22 @@ fn contact_loop(
 ) {
     let n = factor.len();
     let (nx, ny) = (&nx[..n], &ny[..n]);
-    let (ux0, ux1, uy0, uy1, ut0, ut1) = (&ux0[..n], &ux1[..n], &uy0[..n], &uy1[..n], &ut0[..n], &ut1[..n]);
-    let (vx0, vx1, vy0, vy1, vt0, vt1) = (&vx0[..n], &vx1[..n], &vy0[..n], &vy1[..n], &vt0[..n], &vt1[..n]);
+    let (ux0, ux1, uy0, uy1, ut0, ut1) = (
+        &ux0[..n],
+        &ux1[..n],
+        &uy0[..n],
+        &uy1[..n],
+        &ut0[..n],
+        &ut1[..n],
+    );
+    let (vx0, vx1, vy0, vy1, vt0, vt1) = (
+        &vx0[..n],
+        &vx1[..n],
+        &vy0[..n],
+        &vy1[..n],
+        &vt0[..n],
+        &vt1[..n],
+    );
     let (a, b, c, d) = (&mut a[..n], &mut b[..n], &mut c[..n], &mut d[..n]);
     let (e, f, g) = (&mut e[..n], &mut f[..n], &mut g[..n]);
     for l in 0..n {
@@ -644,7 +695,12 @@ fn contact_loop(
 #[inline(always)]
 fn contact(k: GridConstants, [nx, ny, factor]: [f64; 3], u: [f64; 6], v: [f64; 6]) -> [f64; 7] {
     let GridConstants {
-        kn, kt, cn, ct, radius, ..
+        kn,
+        kt,
+        cn,
+        ct,
+        radius,
+        ..
     } = k;
     let (dx, dy) = (u[1] - u[0], u[3] - u[2]);
     let dn = dx * nx + dy * ny;
@@ -693,7 +749,11 @@ impl pulp::WithSimd for DiscRow<'_> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
         let n = self.u.len();
-        let (bl, br, left) = (&self.below_left[..n], &self.below_right[..n], &self.left[..n]);
+        let (bl, br, left) = (
+            &self.below_left[..n],
+            &self.below_right[..n],
+            &self.left[..n],
+        );
         let (right, ul, ur) = (&self.right[..n], &self.up_left[..n], &self.up_right[..n]);
         let (im, u, v) = (&self.inverse_mass[..n], &mut self.u[..n], &mut self.v[..n]);
         let (sign, dt) = (self.sign, self.dt);

@@ -13,7 +13,9 @@ use crate::laws::contact::{
 };
 use crate::model::boundary::{DofMap, Slot};
 
-use super::grid::{GridConstants, GridInputs, GridLayout, GridStep};
+use std::cell::OnceCell;
+
+use super::grid::{GridConstants, GridLayout, GridStep};
 
 /// How one DOF moves.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -135,12 +137,16 @@ pub struct MotionState {
 /// The dynamic state of the lattice.
 #[derive(Clone, Debug)]
 pub struct Dynamics {
-    /// Displacements at the current time (3 per particle), m and rad.
-    pub u: Vec<f64>,
-    /// Velocities half a step back, m/s and rad/s.
-    pub v: Vec<f64>,
-    /// Contact field of the current displacements (forces with dashpots).
-    pub field: ContactField,
+    /// Displacements at the current time (3 per particle), m and rad
+    /// ([`Self::u`]). While the grid step holds the motion, this and the
+    /// next two are empty after each step and filled from the grid when
+    /// read.
+    u: OnceCell<Vec<f64>>,
+    /// Velocities half a step back, m/s and rad/s ([`Self::v`]).
+    v: OnceCell<Vec<f64>>,
+    /// Contact field of the current displacements, forces with dashpots
+    /// ([`Self::field`]).
+    field: OnceCell<ContactField>,
     /// Current time, s.
     pub time: f64,
     /// Time step, s.
@@ -157,9 +163,13 @@ pub struct Dynamics {
     damping: Damping,
     incidence: Incidence,
     items: StepItems,
-    /// The step on the lattice's hexagonal grid, where it has one (None:
-    /// the general step of `items`).
+    /// The step on the lattice's hexagonal grid, where it has one and no
+    /// platen (None: the general step of `items`).
     grid: Option<GridStep>,
+    /// Whether the grid holds the current displacements and velocities
+    /// (false: `u` and `v` are newer, after [`Self::new`], a restore or a
+    /// set).
+    grid_current: bool,
     /// The next step's displacements and velocities, as the step writes them.
     u_next: Vec<f64>,
     v_next: Vec<f64>,
@@ -225,11 +235,13 @@ impl Dynamics {
             }
         });
         let (f0, r0) = (load.factor(0.0), load.rate(-0.5 * dt));
-        let grid = GridLayout::of(lattice).map(|layout| GridStep::new(layout, 1, &inverse_mass));
+        let grid = GridLayout::of(lattice)
+            .filter(|_| platen.is_none())
+            .map(|layout| GridStep::new(layout, 1, &inverse_mass));
         Self {
-            u: u_peak.iter().map(|x| f0 * x).collect(),
-            v: u_peak.iter().map(|x| r0 * x).collect(),
-            field: ContactField::default(),
+            u: OnceCell::from(u_peak.iter().map(|x| f0 * x).collect::<Vec<_>>()),
+            v: OnceCell::from(u_peak.iter().map(|x| r0 * x).collect::<Vec<_>>()),
+            field: OnceCell::from(ContactField::default()),
             time: 0.0,
             dt,
             steps: 0,
@@ -242,17 +254,67 @@ impl Dynamics {
             incidence: Incidence::new(lattice),
             items: StepItems::default(),
             grid,
+            grid_current: false,
             u_next: vec![0.0; 3 * np],
             v_next: vec![0.0; 3 * np],
         }
     }
 
+    /// Displacements at the current time (3 per particle), m and rad.
+    pub fn u(&self) -> &[f64] {
+        self.u.get_or_init(|| self.from_grid().motion(false))
+    }
+
+    /// Velocities half a step back, m/s and rad/s.
+    pub fn v(&self) -> &[f64] {
+        self.v.get_or_init(|| self.from_grid().motion(true))
+    }
+
+    /// Contact field of the current displacements (forces with dashpots).
+    pub fn field(&self) -> &ContactField {
+        self.field.get_or_init(|| self.from_grid().field())
+    }
+
+    /// The grid that holds the state where a cell is empty.
+    fn from_grid(&self) -> &GridStep {
+        match (&self.grid, self.grid_current) {
+            (Some(grid), true) => grid,
+            _ => unreachable!("the motion's state is in its vectors unless the grid holds it"),
+        }
+    }
+
+    /// Sets the velocities (3 per particle), m/s and rad/s.
+    pub fn set_velocities(&mut self, v: Vec<f64>) {
+        self.hold_in_vectors();
+        self.v = OnceCell::from(v);
+    }
+
+    /// Sets the contact field to that of the current displacements without
+    /// the dashpots (the field at the motion's start).
+    pub fn set_static_field(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+    ) {
+        let mut field = ContactField::default();
+        field.evaluate_into(lattice, law, stiffness_factor, self.u(), None);
+        self.field = OnceCell::from(field);
+    }
+
+    /// Fills `u`, `v` and `field` from the grid, which then no longer
+    /// holds the state.
+    fn hold_in_vectors(&mut self) {
+        let _ = (self.u(), self.v(), self.field());
+        self.grid_current = false;
+    }
+
     /// What changes from step to step, for checkpoints.
     pub fn save(&self) -> MotionState {
         MotionState {
-            u: self.u.clone(),
-            v: self.v.clone(),
-            field: self.field.clone(),
+            u: self.u().to_vec(),
+            v: self.v().to_vec(),
+            field: self.field().clone(),
             time: self.time,
             steps: self.steps,
             platen: self.platen.as_ref().map(|p| (p.u, p.v)),
@@ -261,9 +323,10 @@ impl Dynamics {
 
     /// Back to a [`Self::save`]d state of the same lattice and settings.
     pub fn restore(&mut self, saved: MotionState) {
-        self.u = saved.u;
-        self.v = saved.v;
-        self.field = saved.field;
+        self.u = OnceCell::from(saved.u);
+        self.v = OnceCell::from(saved.v);
+        self.field = OnceCell::from(saved.field);
+        self.grid_current = false;
         self.time = saved.time;
         self.steps = saved.steps;
         if let (Some(p), Some((u, v))) = (self.platen.as_mut(), saved.platen) {
@@ -309,37 +372,77 @@ impl Dynamics {
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
         let chunk = crate::parallel::share_one_each(lattice.contacts.len(), 1024);
-        let seen = if let Some(grid) = self.grid.as_mut() {
-            let count = lattice.contacts.len().div_ceil(chunk);
-            if grid.count() != count {
-                *grid = GridStep::new(grid.layout.clone(), count, &self.inverse_mass);
-            }
-            grid.step(
-                &mut self.field,
-                GridInputs {
-                    u: &self.u,
-                    v: &self.v,
-                    stiffness_factor,
-                },
-                GridConstants {
-                    kn: law.springs.kn,
-                    kt: law.springs.kt,
-                    cn: self.damping.normal,
-                    ct: self.damping.tangential,
-                    radius: lattice.radius(),
-                    dt: self.dt,
-                },
-                watch,
-                [&mut self.u_next, &mut self.v_next],
-            )
+        let dt = self.dt;
+        let (t0, t1) = (self.time, self.time + dt);
+        let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
+        let seen = if self.grid.is_some() {
+            self.grid_step(lattice, law, stiffness_factor, watch, chunk, [l0, l1])
         } else {
-            self.general_step(lattice, law, stiffness_factor, watch, chunk)
+            self.general_step(lattice, law, stiffness_factor, watch, chunk, [l0, l1])
         };
-        self.finish_step();
+        self.time = t1;
+        self.steps += 1;
         seen
     }
 
-    /// The general step's contact pass and advance (see [`StepItems`]).
+    /// The grid step (see [`super::grid`]) on the state it holds, then the
+    /// prescribed DOF set at the load factors `l` of the step's start and
+    /// end.
+    fn grid_step<W>(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        watch: W,
+        chunk: usize,
+        [l0, l1]: [f64; 2],
+    ) -> bool
+    where
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
+        let count = lattice.contacts.len().div_ceil(chunk);
+        if self.grid.as_ref().is_some_and(|g| g.count() != count) {
+            self.hold_in_vectors();
+        }
+        let Some(grid) = self.grid.as_mut() else {
+            unreachable!("a grid step needs the grid")
+        };
+        if grid.count() != count {
+            *grid = GridStep::new(grid.layout.clone(), count, &self.inverse_mass);
+        }
+        if !self.grid_current {
+            let (u, v) = (self.u.take(), self.v.take());
+            grid.load(
+                u.as_deref().expect("the displacements"),
+                v.as_deref().expect("the velocities"),
+            );
+            self.grid_current = true;
+        }
+        let seen = grid.step(
+            stiffness_factor,
+            GridConstants {
+                kn: law.springs.kn,
+                kt: law.springs.kt,
+                cn: self.damping.normal,
+                ct: self.damping.tangential,
+                radius: lattice.radius(),
+                dt: self.dt,
+            },
+            watch,
+        );
+        let dt = self.dt;
+        for &(k, peak) in &self.prescribed {
+            grid.set(k, peak * l1, peak * (l1 - l0) / dt);
+        }
+        grid.exchange();
+        self.u.take();
+        self.v.take();
+        self.field.take();
+        seen
+    }
+
+    /// The general step (see [`StepItems`]), then the prescribed DOF and
+    /// the platen set at the load factors `l` of the step's start and end.
     fn general_step<W>(
         &mut self,
         lattice: &Lattice,
@@ -347,6 +450,7 @@ impl Dynamics {
         stiffness_factor: &[f64],
         watch: W,
         chunk: usize,
+        [l0, l1]: [f64; 2],
     ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
@@ -354,46 +458,44 @@ impl Dynamics {
         if self.items.chunk != chunk {
             self.items = StepItems::new(lattice, chunk);
         }
+        let (Some(u), Some(v), Some(field)) =
+            (self.u.get_mut(), self.v.get_mut(), self.field.get_mut())
+        else {
+            unreachable!("without a grid the state is in its vectors")
+        };
         let pass = ContactPass {
             lattice,
             law,
             stiffness_factor,
-            u: &self.u,
+            u,
             dashpots: Some(Dashpots {
-                velocity: &self.v,
+                velocity: v,
                 normal: self.damping.normal,
                 tangential: self.damping.tangential,
             }),
             chunk,
         };
+        let dt = self.dt;
         let advance = Advance {
-            u: &self.u,
-            v: &self.v,
+            u,
+            v,
             inverse_mass: &self.inverse_mass,
-            dt: self.dt,
+            dt,
         };
-        self.items.step(
-            &mut self.field,
+        let seen = self.items.step(
+            field,
             pass,
             watch,
             advance,
             [&mut self.u_next, &mut self.v_next],
-        )
-    }
-
-    /// After the pass: the next state in place, the prescribed DOF and the
-    /// platen set, the clock advanced.
-    fn finish_step(&mut self) {
-        let dt = self.dt;
-        let (t0, t1) = (self.time, self.time + dt);
-        let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
-        std::mem::swap(&mut self.u, &mut self.u_next);
-        std::mem::swap(&mut self.v, &mut self.v_next);
+        );
+        std::mem::swap(u, &mut self.u_next);
+        std::mem::swap(v, &mut self.v_next);
         for &(k, peak) in &self.prescribed {
-            self.v[k] = peak * (l1 - l0) / dt;
-            self.u[k] = peak * l1;
+            v[k] = peak * (l1 - l0) / dt;
+            u[k] = peak * l1;
         }
-        let (field, incidence) = (&self.field, &self.incidence);
+        let incidence = &self.incidence;
         if let Some(platen) = self.platen.as_mut() {
             let internal: f64 = platen
                 .particles
@@ -403,12 +505,11 @@ impl Dynamics {
             let force = platen.peak_force * l0 + internal;
             leapfrog(&mut platen.u, &mut platen.v, dt * force / platen.mass, dt);
             for p in &platen.particles {
-                self.u[3 * p.idx() + platen.axis] = platen.u;
-                self.v[3 * p.idx() + platen.axis] = platen.v;
+                u[3 * p.idx() + platen.axis] = platen.u;
+                v[3 * p.idx() + platen.axis] = platen.v;
             }
         }
-        self.time = t1;
-        self.steps += 1;
+        seen
     }
 
     /// Mass of each DOF (kg; kg·m² for the rotations).

@@ -125,11 +125,11 @@ impl DamageTracker {
         let lattice = &model.lattice;
         self.anchors.resize(state.y.len(), Anchor::default());
         if let Some(s) = self.schedule.as_mut().filter(|_| grow) {
-            s.evaluated(&dynamics.field);
+            s.evaluated(dynamics.field());
         }
         if full {
             self.pairs
-                .evaluate_into(model.pair_inputs(state, &dynamics.field));
+                .evaluate_into(model.pair_inputs(state, dynamics.field()));
             self.strains.average_into(lattice, &self.pairs);
             let plus = &self.strains.plus;
             grow_damage(
@@ -143,7 +143,10 @@ impl DamageTracker {
             );
         } else {
             let mut pair_plus = std::mem::take(&mut self.pair_plus);
-            peak_equivalent_strains_into(model.pair_inputs(state, &dynamics.field), &mut pair_plus);
+            peak_equivalent_strains_into(
+                model.pair_inputs(state, dynamics.field()),
+                &mut pair_plus,
+            );
             let e = &pair_plus;
             grow_damage(
                 model,
@@ -162,8 +165,8 @@ impl DamageTracker {
     /// the damage rates `dY/dN` of the cycle that led here.
     fn peak(&self, dynamics: &Dynamics, response: f64, rates: Vec<f64>) -> Peak {
         Peak {
-            u: dynamics.u.clone(),
-            field: dynamics.field.clone(),
+            u: dynamics.u().to_vec(),
+            field: dynamics.field().clone(),
             pairs: self.pairs.clone(),
             strains: self.strains.clone(),
             response,
@@ -248,7 +251,7 @@ fn grow_damage(
 /// imposed displacement, else the platen's displacement.
 fn response_of(control: Control, head: &Head, model: &Model, dynamics: &Dynamics) -> f64 {
     if control.prescribes_displacement() {
-        head_reaction(&model.lattice, &dynamics.field, head)
+        head_reaction(&model.lattice, dynamics.field(), head)
     } else {
         head.sign * dynamics.platen_displacement().unwrap_or(f64::NAN)
     }
@@ -369,13 +372,7 @@ impl Stepper for ExplicitStepper {
             tracker.schedule = Some(DamageSchedule::new(model, &reference.field, tolerance));
         }
         // ε̄ at t = 0 (the mean load for R > -1): the start of the first rise.
-        dynamics.field.evaluate_into(
-            &model.lattice,
-            &model.law,
-            &tracker.factors,
-            &dynamics.u,
-            None,
-        );
+        dynamics.set_static_field(&model.lattice, &model.law, &tracker.factors);
         tracker.update(model, state, &dynamics, false, true);
         self.dynamics = Some(dynamics);
         self.tracker = Some(tracker);
