@@ -1093,3 +1093,157 @@ fn the_schedule_evaluates_every_step_where_the_load_moves_the_forces_in_most_ste
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A notched beam on two supports under a displacement-controlled head
+/// (a polygon with a cut: missing discs and contacts on the grid).
+const NOTCHED_BEAM: &str = r#"
+[geometry]
+shape = "polygon"
+outline = [[0.0, 0.0], [0.080, 0.0], [0.080, 0.020], [0.0, 0.020]]
+diameter = 0.002
+thickness = 0.1
+[[geometry.cut]]
+from = [0.0405, 0.0]
+to = [0.0405, 0.006]
+[material]
+young = 30e9
+poisson = 0.2
+density = 2400.0
+[damage]
+alpha = -2.25
+beta = 4.0
+c = 5e16
+[loading]
+control = "displacement"
+amplitude = 2e-6
+ratio = 0.1
+frequency = 500.0
+[[support]]
+region = [[0.003, 0.0], [0.007, 0.0025]]
+fix = "xy"
+[[support]]
+region = [[0.073, 0.0], [0.077, 0.0025]]
+fix = "y"
+[[load]]
+region = [[0.037, 0.015], [0.043, 0.020]]
+direction = [0.0, -1.0]
+[solver]
+kind = "explicit"
+damping = 0.0295
+[stop]
+max_cycles = 1
+"#;
+
+/// A disc between two strips (a round outline).
+const DISC: &str = r#"
+[geometry]
+shape = "disc"
+radius = 0.02
+diameter = 0.002
+thickness = 0.05
+[material]
+young = 30e9
+poisson = 0.2
+density = 2400.0
+[damage]
+alpha = -2.25
+beta = 4.0
+c = 5e16
+[loading]
+control = "displacement"
+amplitude = 1e-6
+ratio = 0.1
+frequency = 500.0
+[[support]]
+region = [[0.016, 0.0], [0.024, 0.0025]]
+fix = "xy"
+[[load]]
+region = [[0.016, 0.0375], [0.024, 0.040]]
+direction = [0.0, -1.0]
+[solver]
+kind = "explicit"
+damping = 0.0295
+[stop]
+max_cycles = 1
+"#;
+
+#[test]
+fn the_grid_step_is_the_general_step_bit_for_bit_for_any_split() {
+    // On the cracked plate (broken contacts), a notched beam and a disc,
+    // with damaged and broken contacts: the grid step and the general one
+    // give the same displacements, velocities, contact field and watch
+    // answers, bit for bit, in 1, 2 and 3 work items, also across a
+    // reading of the state and a save and restore in the middle.
+    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let cases = [
+        bundled("explicit_cracked_plate.toml"),
+        Case::from_toml(NOTCHED_BEAM).unwrap(),
+        Case::from_toml(DISC).unwrap(),
+    ];
+    for case in &cases {
+        let model = Model::from_case(case).unwrap();
+        let mut qs = QuasiStatic::new(&model.lattice, model.dofs(case)).unwrap();
+        let mut state = model.initial_state();
+        for c in (0..state.y.len()).step_by(7) {
+            state.set_y(&model.l2r, c, 1e-3 * ((c * 29 % 97) as f64 / 97.0));
+        }
+        for c in (3..state.y.len()).step_by(101) {
+            state.broken[c] = true;
+        }
+        let factors = model.stiffness_factors(&state);
+        let (peak, start) = lightly_damped_motion(&model, &mut qs, &state);
+        assert!(start.steps_on_grid(), "{}", model.lattice.particles.len());
+        let reference = peak.field.clone();
+        // From rest at the mean load: false, until the first contacts have
+        // opened by a twentieth of the peak's largest.
+        let threshold = 0.05 * reference.dn.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let watch = |_: usize, dn: f64, _: f64| dn.abs() > threshold;
+        let run = |d: &mut Dynamics, steps: usize| -> Vec<bool> {
+            (0..steps)
+                .map(|_| d.step_watching(&model.lattice, &model.law, &factors, watch))
+                .collect()
+        };
+        let general = {
+            let mut d = start.clone().with_general_step();
+            assert!(!d.steps_on_grid());
+            let mut seen = run(&mut d, 150);
+            seen.extend(run(&mut d, 150));
+            (
+                seen,
+                bits(d.u()),
+                bits(d.v()),
+                bits(&d.field().normal),
+                bits(&d.field().dt),
+            )
+        };
+        assert!(
+            general.0.contains(&true) && general.0.contains(&false),
+            "{:?}",
+            general.0
+        );
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let grid = pool.install(|| {
+                let mut d = start.clone();
+                let mut seen = run(&mut d, 150);
+                let _ = (d.u(), d.field());
+                let saved = d.save();
+                seen.extend(run(&mut d, 20));
+                d.restore(saved);
+                seen.truncate(150);
+                seen.extend(run(&mut d, 150));
+                (
+                    seen,
+                    bits(d.u()),
+                    bits(d.v()),
+                    bits(&d.field().normal),
+                    bits(&d.field().dt),
+                )
+            });
+            assert!(grid == general, "{threads} threads");
+        }
+    }
+}

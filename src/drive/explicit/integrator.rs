@@ -13,7 +13,7 @@ use crate::laws::contact::{
 };
 use crate::model::boundary::{DofMap, Slot};
 
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
 use super::grid::{GridConstants, GridLayout, GridStep};
 
@@ -141,12 +141,12 @@ pub struct Dynamics {
     /// ([`Self::u`]). While the grid step holds the motion, this and the
     /// next two are empty after each step and filled from the grid when
     /// read.
-    u: OnceCell<Vec<f64>>,
+    u: OnceLock<Vec<f64>>,
     /// Velocities half a step back, m/s and rad/s ([`Self::v`]).
-    v: OnceCell<Vec<f64>>,
+    v: OnceLock<Vec<f64>>,
     /// Contact field of the current displacements, forces with dashpots
     /// ([`Self::field`]).
-    field: OnceCell<ContactField>,
+    field: OnceLock<ContactField>,
     /// Current time, s.
     pub time: f64,
     /// Time step, s.
@@ -239,9 +239,9 @@ impl Dynamics {
             .filter(|_| platen.is_none())
             .map(|layout| GridStep::new(layout, 1, &inverse_mass));
         Self {
-            u: OnceCell::from(u_peak.iter().map(|x| f0 * x).collect::<Vec<_>>()),
-            v: OnceCell::from(u_peak.iter().map(|x| r0 * x).collect::<Vec<_>>()),
-            field: OnceCell::from(ContactField::default()),
+            u: OnceLock::from(u_peak.iter().map(|x| f0 * x).collect::<Vec<_>>()),
+            v: OnceLock::from(u_peak.iter().map(|x| r0 * x).collect::<Vec<_>>()),
+            field: OnceLock::from(ContactField::default()),
             time: 0.0,
             dt,
             steps: 0,
@@ -260,23 +260,39 @@ impl Dynamics {
         }
     }
 
+    /// Steps with the general pass over the contacts in their own order,
+    /// which takes any lattice, instead of the grid step: the same bits,
+    /// for cross-checks.
+    pub fn with_general_step(mut self) -> Self {
+        self.hold_in_vectors();
+        self.grid = None;
+        self
+    }
+
+    /// Whether it steps on the lattice's hexagonal grid: a lattice of rows
+    /// whose every contact joins grid neighbours, with no platen (the
+    /// vectorised step of the module `grid`).
+    pub fn steps_on_grid(&self) -> bool {
+        self.grid.is_some()
+    }
+
     /// Displacements at the current time (3 per particle), m and rad.
     pub fn u(&self) -> &[f64] {
-        self.u.get_or_init(|| self.from_grid().motion(false))
+        self.u.get_or_init(|| self.holding_grid().motion(false))
     }
 
     /// Velocities half a step back, m/s and rad/s.
     pub fn v(&self) -> &[f64] {
-        self.v.get_or_init(|| self.from_grid().motion(true))
+        self.v.get_or_init(|| self.holding_grid().motion(true))
     }
 
     /// Contact field of the current displacements (forces with dashpots).
     pub fn field(&self) -> &ContactField {
-        self.field.get_or_init(|| self.from_grid().field())
+        self.field.get_or_init(|| self.holding_grid().field())
     }
 
     /// The grid that holds the state where a cell is empty.
-    fn from_grid(&self) -> &GridStep {
+    fn holding_grid(&self) -> &GridStep {
         match (&self.grid, self.grid_current) {
             (Some(grid), true) => grid,
             _ => unreachable!("the motion's state is in its vectors unless the grid holds it"),
@@ -286,7 +302,7 @@ impl Dynamics {
     /// Sets the velocities (3 per particle), m/s and rad/s.
     pub fn set_velocities(&mut self, v: Vec<f64>) {
         self.hold_in_vectors();
-        self.v = OnceCell::from(v);
+        self.v = OnceLock::from(v);
     }
 
     /// Sets the contact field to that of the current displacements without
@@ -299,7 +315,7 @@ impl Dynamics {
     ) {
         let mut field = ContactField::default();
         field.evaluate_into(lattice, law, stiffness_factor, self.u(), None);
-        self.field = OnceCell::from(field);
+        self.field = OnceLock::from(field);
     }
 
     /// Fills `u`, `v` and `field` from the grid, which then no longer
@@ -323,9 +339,9 @@ impl Dynamics {
 
     /// Back to a [`Self::save`]d state of the same lattice and settings.
     pub fn restore(&mut self, saved: MotionState) {
-        self.u = OnceCell::from(saved.u);
-        self.v = OnceCell::from(saved.v);
-        self.field = OnceCell::from(saved.field);
+        self.u = OnceLock::from(saved.u);
+        self.v = OnceLock::from(saved.v);
+        self.field = OnceLock::from(saved.field);
         self.grid_current = false;
         self.time = saved.time;
         self.steps = saved.steps;
