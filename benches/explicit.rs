@@ -1,8 +1,9 @@
 //! Benchmarks of the explicit dynamic mode on the article's plate
 //! (d = 2 mm, 2726 discs, 7961 contacts, 15 690 pairs): one time step with
 //! the damage evaluated (forces, gathering, integration, pair stresses,
-//! equivalent strains, Y increments), on 1 and 2 threads; the motion alone,
-//! and with the damage schedule's look at the forces.
+//! equivalent strains, Y increments), on 1 and 2 threads; the motion alone
+//! (on the lattice's grid, and by the general step that takes any
+//! lattice), and with the damage schedule's look at the forces.
 //!
 //! `cargo bench --bench explicit`. Steps per second = 100 / the time shown.
 
@@ -111,6 +112,20 @@ fn steps(c: &mut Criterion) {
                 })
             })
         });
+        // The same motion by the step that takes any lattice.
+        let mut general = d.clone().with_general_step();
+        g.bench_function(
+            format!("{threads} thread(s), motion only, general step"),
+            |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        for _ in 0..100 {
+                            general.step(&model.lattice, &model.law, tracker.factors());
+                        }
+                    })
+                })
+            },
+        );
     }
     g.finish();
 }

@@ -34,9 +34,9 @@ lammps() {
     awk '/^Loop time of/ { printf "%.4f", 1000 * $4 / $9 }' "$work/log.lammps"
 }
 has_lammps=$(command -v lmp > /dev/null && echo 1 || echo 0)
-echo "round: demfat motion 1 / 2 cores, damage every step 1 / 2, LAMMPS 1 / 2 (ms a step)"
+echo "round: demfat motion 1 / 2 cores, damage every step 1 / 2, LAMMPS 1 / 2, demfat's general step 1 / 2 (ms a step)"
 for r in $(seq "$rounds"); do
-    cargo bench --bench explicit -- 'motion only|damage every step$' > "$work/bench.log" 2>&1
+    cargo bench --bench explicit -- 'motion only|damage every step$|general step' > "$work/bench.log" 2>&1
     line="$(median '1 thread(s), motion only') $(median '2 thread(s), motion only')"
     line+=" $(median '1 thread(s), damage every step') $(median '2 thread(s), damage every step')"
     if [ "$has_lammps" = 1 ]; then
@@ -44,6 +44,7 @@ for r in $(seq "$rounds"); do
     else
         line+=" - -"
     fi
+    line+=" $(median '1 thread(s), motion only, general step') $(median '2 thread(s), motion only, general step')"
     echo "$r: $line"
     echo "$line" >> "$work/rounds"
 done
@@ -61,4 +62,5 @@ print("|---|---|---|")
 print("| demfat, motion only (normal and tangential springs, dashpots, rotations) | %s | %s |" % (cell(0), cell(1)))
 print("| demfat, damage every step | %s | %s |" % (cell(2), cell(3)))
 print("| LAMMPS, harmonic bonds (central springs only), %s steps | %s | %s |" % (sys.argv[3], cell(4), cell(5)))
+print("| demfat, motion only, general step (any lattice) | %s | %s |" % (cell(6), cell(7)))
 EOF

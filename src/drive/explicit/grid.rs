@@ -15,6 +15,11 @@
 //! factor 0 and adds a zero, which leaves every sum unchanged (a sum that
 //! starts at +0 stays +0 or is unchanged by zeros), so the missing
 //! contacts change no bit either.
+//!
+//! The work items are bands of rows. Each holds its rows' displacements
+//! and velocities from step to step, with copies of the row below and the
+//! row above it, which [`GridStep::exchange`] refreshes after each step;
+//! the motion's vectors are filled from the items only when read.
 
 use std::ops::Range;
 
@@ -280,6 +285,8 @@ struct GridItem {
     factor: [Vec<f64>; ORIENTATIONS],
     state: [[Vec<f64>; 4]; ORIENTATIONS],
     force: [[Vec<f64>; 3]; ORIENTATIONS],
+    /// Its prescribed DOF: axis, local slot and peak (`u = λ(t) · peak`).
+    prescribed: Vec<(usize, usize, f64)>,
 }
 
 impl GridItem {
@@ -308,8 +315,14 @@ pub(super) struct GridStep {
 
 impl GridStep {
     /// On `layout`, in `count` work items of whole rows, for DOF of
-    /// `inverse_mass` (`1/m`, 3 a particle), at rest.
-    pub(super) fn new(layout: GridLayout, count: usize, inverse_mass: &[f64]) -> Self {
+    /// `inverse_mass` (`1/m`, 3 a particle) and the `prescribed` DOF with
+    /// their peaks, at rest.
+    pub(super) fn new(
+        layout: GridLayout,
+        count: usize,
+        inverse_mass: &[f64],
+        prescribed: &[(usize, f64)],
+    ) -> Self {
         let rows = layout.rows;
         let count = count.clamp(1, rows);
         let items: Vec<GridItem> = (0..count)
@@ -328,6 +341,7 @@ impl GridStep {
                     factor: std::array::from_fn(|_| zeros()),
                     state: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
                     force: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
+                    prescribed: Vec::new(),
                 }
             })
             .collect();
@@ -340,6 +354,12 @@ impl GridStep {
             }
         }
         let mut out = Self { layout, items, at };
+        for &(dof, peak) in prescribed {
+            let (k, s) = out.at[dof / 3];
+            out.items[k as usize]
+                .prescribed
+                .push((dof % 3, s as usize, peak));
+        }
         out.for_each_read_slot(|item, s, p| {
             for a in 0..3 {
                 item.inverse_mass[a][s] = inverse_mass[3 * p + a];
@@ -374,16 +394,6 @@ impl GridStep {
                 item.v[a][s] = v[3 * p + a];
             }
         });
-    }
-
-    /// Sets DOF `dof` (3 a particle) of its disc's own item; the copies in
-    /// the other items follow at the next [`Self::exchange`].
-    #[inline]
-    pub(super) fn set(&mut self, dof: usize, u: f64, v: f64) {
-        let (k, s) = self.at[dof / 3];
-        let item = &mut self.items[k as usize];
-        item.u[dof % 3][s as usize] = u;
-        item.v[dof % 3][s as usize] = v;
     }
 
     /// The displacements (`velocities`: the velocities) of every DOF.
@@ -441,14 +451,17 @@ impl GridStep {
         }
     }
 
-    /// One step: every contact's state and every DOF advanced as if free,
-    /// in place; whether `watch(c, δn, δt)` held for some contact.
-    /// [`Self::exchange`] must follow before the next.
+    /// One step: every contact's state and every DOF advanced in place,
+    /// the free ones by their forces, the prescribed ones to the load
+    /// factor `l1` at the step's end (from `l0` at its start); whether
+    /// `watch(c, δn, δt)` held for some contact. [`Self::exchange`] must
+    /// follow before the next.
     pub(super) fn step<W>(
         &mut self,
         stiffness_factor: &[f64],
         constants: GridConstants,
         watch: W,
+        l: [f64; 2],
     ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
@@ -457,7 +470,7 @@ impl GridStep {
         let layout = &self.layout;
         self.items
             .par_iter_mut()
-            .map(|item| item.step(layout, stiffness_factor, constants, &watch))
+            .map(|item| item.step(layout, stiffness_factor, constants, &watch, l))
             .reduce(|| false, |a, b| a || b)
     }
 }
@@ -479,6 +492,7 @@ impl GridItem {
         stiffness_factor: &[f64],
         k: GridConstants,
         watch: &W,
+        [l0, l1]: [f64; 2],
     ) -> bool
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
@@ -569,6 +583,10 @@ impl GridItem {
                 };
                 crate::simd::run(arch, sums);
             }
+        }
+        for &(a, s, peak) in &self.prescribed {
+            self.v[a][s] = peak * (l1 - l0) / k.dt;
+            self.u[a][s] = peak * l1;
         }
         seen
     }
@@ -768,5 +786,73 @@ impl pulp::WithSimd for DiscRow<'_> {
             v[l] += dt * f * im[l];
             u[l] += dt * v[l];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::PlateSpec;
+
+    fn plate() -> Lattice {
+        Lattice::rectangle(&PlateSpec {
+            width: 0.02,
+            height: 0.016,
+            diameter: 0.002,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn every_contact_reaches_its_second_disc_at_its_orientations_offset() {
+        let l = plate();
+        let g = GridLayout::of(&l).expect("a plate is on the grid");
+        let mut seen = 0;
+        for o in 0..ORIENTATIONS {
+            for (s, &c) in g.contact[o].iter().enumerate() {
+                if c == NONE {
+                    continue;
+                }
+                let c = c as usize;
+                let (i, j) = (l.contacts.i[c].idx(), l.contacts.j[c].idx());
+                let row = l.particles.row[i] as usize;
+                assert_eq!(g.slot[i] as usize, s);
+                assert_eq!(g.slot[j] as usize, s + g.offset(o, row));
+                assert_eq!(
+                    (g.nx[o][s], g.ny[o][s]),
+                    (l.contacts.nx[c], l.contacts.ny[c])
+                );
+                seen += 1;
+            }
+        }
+        assert_eq!(seen, l.contacts.len());
+        // The runs cover every contact and particle once.
+        let covered: usize = g
+            .contact_runs
+            .iter()
+            .map(|r| r.runs.iter().map(|x| x.len).sum::<usize>())
+            .sum();
+        assert_eq!(covered, l.contacts.len());
+        let particles: usize = g.particle_runs.runs.iter().map(|x| x.len).sum();
+        assert_eq!(particles, l.particles.len());
+    }
+
+    #[test]
+    fn a_lattice_off_the_grid_or_out_of_its_order_has_no_layout() {
+        // A disc moved off its site.
+        let mut l = plate();
+        l.particles.x[5] += 0.3 * l.diameter;
+        assert!(GridLayout::of(&l).is_none());
+        // Two contacts of one disc in the other order.
+        let mut l = plate();
+        l.contacts.i.swap(0, 1);
+        l.contacts.j.swap(0, 1);
+        l.contacts.nx.swap(0, 1);
+        l.contacts.ny.swap(0, 1);
+        assert!(GridLayout::of(&l).is_none());
+        // A contact between discs that are not neighbours.
+        let mut l = plate();
+        l.contacts.j[0] = l.contacts.j[l.contacts.len() - 1];
+        assert!(GridLayout::of(&l).is_none());
     }
 }

@@ -1,10 +1,16 @@
 //! Explicit time stepping of the lattice (SPEC §6): leapfrog (velocity
 //! Verlet with the velocities at half steps), linear dashpots on the
 //! relative velocities, the sinusoidal boundary motion. A step is one
-//! parallel region over work items of contacts, each of which also
-//! advances its own range of particles (`StepItems`), with no shared
-//! writes: every result is computed by one work item from inputs it only
-//! reads, so a run is bit-identical for any thread count.
+//! parallel region over work items with no shared writes: every result is
+//! computed by one work item from inputs it only reads, so a run is
+//! bit-identical for any thread count. On a lattice of hexagonal rows
+//! (a rectangle, polygon or disc of the packing) without a platen (under
+//! imposed strain or displacement) the items are bands of rows that hold
+//! the motion from step to step in vectorised loops (the module `grid`);
+//! on any other, they are ranges of contacts that also advance their own
+//! ranges of particles (`StepItems`). Both give the same bits.
+
+use std::sync::OnceLock;
 
 use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
@@ -12,8 +18,6 @@ use crate::laws::contact::{
     force_on_disc, ContactField, ContactFrame, ContactLaw, ContactPass, ContactState, Dashpots,
 };
 use crate::model::boundary::{DofMap, Slot};
-
-use std::sync::OnceLock;
 
 use super::grid::{GridConstants, GridLayout, GridStep};
 
@@ -209,7 +213,7 @@ impl Dynamics {
                 Slot::Free(_) => Motion::Free,
             })
             .collect();
-        let prescribed = motion
+        let prescribed: Vec<(usize, f64)> = motion
             .iter()
             .enumerate()
             .filter_map(|(k, m)| match m {
@@ -237,7 +241,7 @@ impl Dynamics {
         let (f0, r0) = (load.factor(0.0), load.rate(-0.5 * dt));
         let grid = GridLayout::of(lattice)
             .filter(|_| platen.is_none())
-            .map(|layout| GridStep::new(layout, 1, &inverse_mass));
+            .map(|layout| GridStep::new(layout, 1, &inverse_mass, &prescribed));
         Self {
             u: OnceLock::from(u_peak.iter().map(|x| f0 * x).collect::<Vec<_>>()),
             v: OnceLock::from(u_peak.iter().map(|x| r0 * x).collect::<Vec<_>>()),
@@ -424,7 +428,12 @@ impl Dynamics {
             unreachable!("a grid step needs the grid")
         };
         if grid.count() != count {
-            *grid = GridStep::new(grid.layout.clone(), count, &self.inverse_mass);
+            *grid = GridStep::new(
+                grid.layout.clone(),
+                count,
+                &self.inverse_mass,
+                &self.prescribed,
+            );
         }
         if !self.grid_current {
             let (u, v) = (self.u.take(), self.v.take());
@@ -445,11 +454,8 @@ impl Dynamics {
                 dt: self.dt,
             },
             watch,
+            [l0, l1],
         );
-        let dt = self.dt;
-        for &(k, peak) in &self.prescribed {
-            grid.set(k, peak * l1, peak * (l1 - l0) / dt);
-        }
         grid.exchange();
         self.u.take();
         self.v.take();
