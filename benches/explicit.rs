@@ -93,10 +93,14 @@ fn steps(c: &mut Criterion) {
                     pool.install(|| {
                         let mut due = 0;
                         for _ in 0..100 {
-                            let moved = schedule.watch(&model).expect("evaluated once");
+                            let watch = schedule.watching(&model).expect("evaluated once");
                             let f = tracker.factors();
-                            due +=
-                                usize::from(d.step_watching(&model.lattice, &model.law, f, moved));
+                            due += usize::from(d.step_watching_schedule(
+                                &model.lattice,
+                                &model.law,
+                                f,
+                                &watch,
+                            ));
                         }
                         due
                     })

@@ -990,10 +990,17 @@ fn the_schedule_watches_the_contacts_in_the_steps_own_pass() {
     assert!(schedule.watch(&model).is_none(), "due before the first");
     d.step(&model.lattice, &model.law, &factors);
     schedule.evaluated(d.field());
+    // The same steps by the general step with the schedule's closure, and
+    // on the grid with its rows' test.
+    assert!(d.steps_on_grid());
+    let mut general = d.clone().with_general_step();
     let (mut due, mut quiet) = (0, 0);
     for _ in 0..400 {
         let moved = schedule.watch(&model).unwrap();
-        let watched = d.step_watching(&model.lattice, &model.law, &factors, moved);
+        let by_each = general.step_watching(&model.lattice, &model.law, &factors, moved);
+        let watch = schedule.watching(&model).unwrap();
+        let watched = d.step_watching_schedule(&model.lattice, &model.law, &factors, &watch);
+        assert_eq!(watched, by_each);
         assert_eq!(watched, schedule.is_due(&model, d.field()));
         if watched {
             schedule.evaluated(d.field());

@@ -253,6 +253,55 @@ impl GridLayout {
     }
 }
 
+/// What a grid step watches: whether one of a run of contacts
+/// (`first, first + stride, ...`, at `dn`, `dt`) is due, with `scratch`
+/// to work in.
+pub(super) trait RowWatch: Sync {
+    fn any_due(
+        &self,
+        first: usize,
+        stride: usize,
+        dn: &[f64],
+        dt: &[f64],
+        scratch: &mut [Vec<f64>; 2],
+    ) -> bool;
+}
+
+/// A watch of one contact at a time, `f(c, δn, δt)`.
+pub(super) struct EachContact<F>(pub F);
+
+impl<F: Fn(usize, f64, f64) -> bool + Sync> RowWatch for EachContact<F> {
+    #[inline]
+    fn any_due(
+        &self,
+        first: usize,
+        stride: usize,
+        dn: &[f64],
+        dt: &[f64],
+        _: &mut [Vec<f64>; 2],
+    ) -> bool {
+        let mut due = false;
+        for (l, (&n, &t)) in dn.iter().zip(dt).enumerate() {
+            due |= (self.0)(first + l * stride, n, t);
+        }
+        due
+    }
+}
+
+impl RowWatch for super::schedule::Watch<'_> {
+    #[inline]
+    fn any_due(
+        &self,
+        first: usize,
+        stride: usize,
+        dn: &[f64],
+        dt: &[f64],
+        scratch: &mut [Vec<f64>; 2],
+    ) -> bool {
+        super::schedule::Watch::any_due(self, first, stride, dn, dt, scratch)
+    }
+}
+
 /// The step's constants: the springs, the dashpots, the disc radius and the
 /// time step.
 #[derive(Copy, Clone, Debug)]
@@ -287,6 +336,8 @@ struct GridItem {
     force: [[Vec<f64>; 3]; ORIENTATIONS],
     /// Its prescribed DOF: axis, local slot and peak (`u = λ(t) · peak`).
     prescribed: Vec<(usize, usize, f64)>,
+    /// The watch's scratch.
+    scratch: [Vec<f64>; 2],
 }
 
 impl GridItem {
@@ -342,6 +393,7 @@ impl GridStep {
                     state: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
                     force: std::array::from_fn(|_| std::array::from_fn(|_| zeros())),
                     prescribed: Vec::new(),
+                    scratch: [Vec::new(), Vec::new()],
                 }
             })
             .collect();
@@ -411,6 +463,7 @@ impl GridStep {
 
     /// The contact field of the last step (the field of its start).
     pub(super) fn field(&self) -> ContactField {
+        use rayon::prelude::*;
         let layout = &self.layout;
         let nc = layout.row_contacts[layout.rows];
         let mut field = ContactField {
@@ -419,21 +472,41 @@ impl GridStep {
             normal: vec![0.0; nc],
             shear: vec![0.0; nc],
         };
+        // Each item's contacts are those of its rows: a range of the field.
+        let mut shares = Vec::with_capacity(self.items.len());
+        let mut rest = [
+            field.dn.as_mut_slice(),
+            field.dt.as_mut_slice(),
+            field.normal.as_mut_slice(),
+            field.shear.as_mut_slice(),
+        ];
         for item in &self.items {
-            for o in 0..ORIENTATIONS {
-                let [dn, dt, normal, shear] = &item.state[o];
-                for run in layout.contact_runs[o].of_rows(item.rows.clone()) {
-                    let s = run.slot - item.lo;
-                    for l in 0..run.len {
-                        let c = run.first + l * run.stride;
-                        field.dn[c] = dn[s + l];
-                        field.dt[c] = dt[s + l];
-                        field.normal[c] = normal[s + l];
-                        field.shear[c] = shear[s + l];
+            let (c0, c1) = (
+                layout.row_contacts[item.rows.start],
+                layout.row_contacts[item.rows.end],
+            );
+            shares.push(rest.each_mut().map(|x| {
+                let (mine, later) = std::mem::take(x).split_at_mut(c1 - c0);
+                *x = later;
+                mine
+            }));
+        }
+        self.items
+            .par_iter()
+            .zip(shares)
+            .for_each(|(item, mut share)| {
+                let c0 = layout.row_contacts[item.rows.start];
+                for o in 0..ORIENTATIONS {
+                    for run in layout.contact_runs[o].of_rows(item.rows.clone()) {
+                        let s = run.slot - item.lo;
+                        for (x, from) in share.iter_mut().zip(&item.state[o]) {
+                            for l in 0..run.len {
+                                x[run.first + l * run.stride - c0] = from[s + l];
+                            }
+                        }
                     }
                 }
-            }
-        }
+            });
         field
     }
 
@@ -456,21 +529,18 @@ impl GridStep {
     /// factor `l1` at the step's end (from `l0` at its start); whether
     /// `watch(c, δn, δt)` held for some contact. [`Self::exchange`] must
     /// follow before the next.
-    pub(super) fn step<W>(
+    pub(super) fn step<W: RowWatch>(
         &mut self,
         stiffness_factor: &[f64],
         constants: GridConstants,
-        watch: W,
+        watch: &W,
         l: [f64; 2],
-    ) -> bool
-    where
-        W: Fn(usize, f64, f64) -> bool + Sync,
-    {
+    ) -> bool {
         use rayon::prelude::*;
         let layout = &self.layout;
         self.items
             .par_iter_mut()
-            .map(|item| item.step(layout, stiffness_factor, constants, &watch, l))
+            .map(|item| item.step(layout, stiffness_factor, constants, watch, l))
             .reduce(|| false, |a, b| a || b)
     }
 }
@@ -486,17 +556,14 @@ fn copy_row(layout: &GridLayout, from: &GridItem, to: &mut GridItem, row: usize)
 
 impl GridItem {
     /// This item's part of [`GridStep::step`].
-    fn step<W>(
+    fn step<W: RowWatch>(
         &mut self,
         layout: &GridLayout,
         stiffness_factor: &[f64],
         k: GridConstants,
         watch: &W,
         [l0, l1]: [f64; 2],
-    ) -> bool
-    where
-        W: Fn(usize, f64, f64) -> bool + Sync,
-    {
+    ) -> bool {
         let lo = self.lo;
         let (first, end) = (self.rows.start, self.rows.end);
         // The contacts it evaluates: its rows' and the row below's (whose
@@ -543,9 +610,7 @@ impl GridItem {
             for run in layout.contact_runs[o].of_rows(first..end) {
                 let s = run.slot - lo;
                 let (dn, dt) = (&dn[s..s + run.len], &dt[s..s + run.len]);
-                for l in 0..run.len {
-                    seen |= watch(run.first + l * run.stride, dn[l], dt[l]);
-                }
+                seen |= watch.any_due(run.first, run.stride, dn, dt, &mut self.scratch);
             }
         }
         // Each disc's force in the order of its contacts, and the leapfrog.

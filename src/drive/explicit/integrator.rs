@@ -19,7 +19,8 @@ use crate::laws::contact::{
 };
 use crate::model::boundary::{DofMap, Slot};
 
-use super::grid::{GridConstants, GridLayout, GridStep};
+use super::grid::{EachContact, GridConstants, GridLayout, GridStep, RowWatch};
+use super::schedule::Watch;
 
 /// How one DOF moves.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -391,14 +392,46 @@ impl Dynamics {
     where
         W: Fn(usize, f64, f64) -> bool + Sync,
     {
+        self.step_with(lattice, law, stiffness_factor, &EachContact(&watch), &watch)
+    }
+
+    /// [`Self::step`], and whether the damage schedule's `watch` finds a
+    /// contact of the step's field due: [`Self::step_watching`] with
+    /// [`Watch::is_due`], the same answer, in loops over the grid's rows
+    /// where it steps on the grid.
+    pub fn step_watching_schedule(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        watch: &Watch,
+    ) -> bool {
+        let each = |c: usize, n: f64, t: f64| watch.is_due(c, n, t);
+        self.step_with(lattice, law, stiffness_factor, watch, each)
+    }
+
+    /// A step watched by `rows` on the grid and by `each` in the general
+    /// step, which must give the same answers.
+    fn step_with<R, W>(
+        &mut self,
+        lattice: &Lattice,
+        law: &ContactLaw,
+        stiffness_factor: &[f64],
+        rows: &R,
+        each: W,
+    ) -> bool
+    where
+        R: RowWatch,
+        W: Fn(usize, f64, f64) -> bool + Sync,
+    {
         let chunk = crate::parallel::share_one_each(lattice.contacts.len(), 1024);
         let dt = self.dt;
         let (t0, t1) = (self.time, self.time + dt);
         let (l0, l1) = (self.load.factor(t0), self.load.factor(t1));
         let seen = if self.grid.is_some() {
-            self.grid_step(lattice, law, stiffness_factor, watch, chunk, [l0, l1])
+            self.grid_step(lattice, law, stiffness_factor, rows, chunk, [l0, l1])
         } else {
-            self.general_step(lattice, law, stiffness_factor, watch, chunk, [l0, l1])
+            self.general_step(lattice, law, stiffness_factor, each, chunk, [l0, l1])
         };
         self.time = t1;
         self.steps += 1;
@@ -408,18 +441,15 @@ impl Dynamics {
     /// The grid step (see [`super::grid`]) on the state it holds, then the
     /// prescribed DOF set at the load factors `l` of the step's start and
     /// end.
-    fn grid_step<W>(
+    fn grid_step<R: RowWatch>(
         &mut self,
         lattice: &Lattice,
         law: &ContactLaw,
         stiffness_factor: &[f64],
-        watch: W,
+        watch: &R,
         chunk: usize,
         [l0, l1]: [f64; 2],
-    ) -> bool
-    where
-        W: Fn(usize, f64, f64) -> bool + Sync,
-    {
+    ) -> bool {
         let count = lattice.contacts.len().div_ceil(chunk);
         if self.grid.as_ref().is_some_and(|g| g.count() != count) {
             self.hold_in_vectors();

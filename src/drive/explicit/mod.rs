@@ -452,7 +452,7 @@ impl Stepper for ExplicitStepper {
             // The schedule watches the contacts in the step's own pass.
             let due = {
                 let (lattice, law, factors) = (&model.lattice, &model.law, &tracker.factors);
-                match tracker.schedule.as_ref().map(|s| s.watch(model)) {
+                match tracker.schedule.as_ref().map(|s| s.watching(model)) {
                     None => {
                         dynamics.step(lattice, law, factors);
                         dynamics.steps.is_multiple_of(settings.damage_interval)
@@ -461,8 +461,8 @@ impl Stepper for ExplicitStepper {
                         dynamics.step(lattice, law, factors);
                         true
                     }
-                    Some(Some(moved)) => {
-                        dynamics.step_watching(lattice, law, factors, moved) || turned
+                    Some(Some(watch)) => {
+                        dynamics.step_watching_schedule(lattice, law, factors, &watch) || turned
                     }
                 }
             };

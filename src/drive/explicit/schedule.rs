@@ -87,8 +87,92 @@ fn springs_of(model: &Model) -> [f64; 2] {
 #[inline]
 fn is_moved(springs: [f64; 2], limit: f64, [dn0, dt0]: [f64; 2], [dn, dt]: [f64; 2]) -> bool {
     let tensile = |n: f64, t: f64| spring_force(springs, n.max(0.0), t);
-    tensile(dn, dt) - tensile(dn0, dt0) > limit
-        || spring_force(springs, dn - dn0, dt - dt0) > FALL_FACTOR * limit
+    // Both tests, without a branch (one per contact and step).
+    let rose = tensile(dn, dt) - tensile(dn0, dt0) > limit;
+    let moved = spring_force(springs, dn - dn0, dt - dt0) > FALL_FACTOR * limit;
+    rose | moved
+}
+
+/// The schedule's test of the contacts against their last evaluation
+/// ([`DamageSchedule::watching`]).
+#[derive(Copy, Clone, Debug)]
+pub struct Watch<'a> {
+    springs: [f64; 2],
+    limit: f64,
+    dn0: &'a [f64],
+    dt0: &'a [f64],
+}
+
+impl Watch<'_> {
+    /// Whether contact `c` at `(δn, δt)` is due.
+    #[inline]
+    pub fn is_due(&self, c: usize, dn: f64, dt: f64) -> bool {
+        is_moved(
+            self.springs,
+            self.limit,
+            [self.dn0[c], self.dt0[c]],
+            [dn, dt],
+        )
+    }
+
+    /// Whether one of the contacts `first, first + stride, ...` at `dn`,
+    /// `dt` is due: their displacements at the last evaluation gathered
+    /// into `scratch` first, so that the test runs in a loop without
+    /// indices (which the compiler vectorises).
+    pub fn any_due(
+        &self,
+        first: usize,
+        stride: usize,
+        dn: &[f64],
+        dt: &[f64],
+        scratch: &mut [Vec<f64>; 2],
+    ) -> bool {
+        let n = dn.len();
+        let [r0, r1] = scratch;
+        r0.resize(n, 0.0);
+        r1.resize(n, 0.0);
+        let (r0, r1, dt) = (&mut r0[..n], &mut r1[..n], &dt[..n]);
+        for l in 0..n {
+            let c = first + l * stride;
+            r0[l] = self.dn0[c];
+            r1[l] = self.dt0[c];
+        }
+        let (springs, limit) = (self.springs, self.limit);
+        crate::simd::run(
+            pulp::Arch::new(),
+            AnyMoved {
+                springs,
+                limit,
+                from: [r0, r1],
+                to: [&dn[..n], dt],
+            },
+        )
+    }
+}
+
+/// [`Watch::any_due`]'s test of a run, compiled for the processor's vector
+/// instructions.
+struct AnyMoved<'a> {
+    springs: [f64; 2],
+    limit: f64,
+    from: [&'a [f64]; 2],
+    to: [&'a [f64]; 2],
+}
+
+impl pulp::WithSimd for AnyMoved<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> bool {
+        let ([r0, r1], [dn, dt]) = (self.from, self.to);
+        let n = dn.len();
+        let (r0, r1, dt) = (&r0[..n], &r1[..n], &dt[..n]);
+        let mut due = false;
+        for l in 0..n {
+            due |= is_moved(self.springs, self.limit, [r0[l], r1[l]], [dn[l], dt[l]]);
+        }
+        due
+    }
 }
 
 /// See the module documentation.
@@ -158,12 +242,23 @@ impl DamageSchedule {
         &'a self,
         model: &'a Model,
     ) -> Option<impl Fn(usize, f64, f64) -> bool + Sync + 'a> {
+        let w = self.watching(model)?;
+        Some(move |c: usize, n: f64, t: f64| w.is_due(c, n, t))
+    }
+
+    /// The test of [`Self::watch`] as a [`Watch`], which also takes rows of
+    /// contacts at once ([`Watch::any_due`]).
+    pub fn watching<'a>(&'a self, model: &Model) -> Option<Watch<'a>> {
         let (dn0, dt0) = &self.evaluated_at;
         if dn0.is_empty() || self.dense {
             return None;
         }
-        let (limit, springs) = (self.threshold, springs_of(model));
-        Some(move |c: usize, n: f64, t: f64| is_moved(springs, limit, [dn0[c], dt0[c]], [n, t]))
+        Some(Watch {
+            springs: springs_of(model),
+            limit: self.threshold,
+            dn0,
+            dt0,
+        })
     }
 
     /// The damage was evaluated on `field`.
@@ -216,6 +311,29 @@ mod tests {
         // tensile force stays 1 N and the force moves 6 N.
         assert!(!is_moved([2.0, 1.0], 1.0, [-1.0, 1.0], [-4.0, 1.0]));
         assert_eq!(FALL_FACTOR, 10.0);
+    }
+
+    #[test]
+    fn a_run_of_contacts_is_due_where_one_of_them_is() {
+        // Contacts 1, 4, 7 (stride 3) of a reference at rest: due where
+        // one's tensile force rises by more than the limit (2 kn δn > 1).
+        let zeros = vec![0.0; 9];
+        let w = Watch {
+            springs: [2.0, 1.0],
+            limit: 1.0,
+            dn0: &zeros,
+            dt0: &zeros,
+        };
+        let mut scratch = [Vec::new(), Vec::new()];
+        let quiet = [0.4, -3.0, 0.1];
+        assert!(!w.any_due(1, 3, &quiet, &[0.0; 3], &mut scratch));
+        assert!(w.any_due(1, 3, &[0.4, -3.0, 0.6], &[0.0; 3], &mut scratch));
+        // Each contact's answer is the one of `is_due`.
+        for (l, dn) in [0.4, 0.6, -6.0].into_iter().enumerate() {
+            let alone = w.any_due(1 + 3 * l, 3, &[dn], &[0.0], &mut scratch);
+            assert_eq!(alone, w.is_due(1 + 3 * l, dn, 0.0));
+        }
+        assert!(!w.is_due(1, 0.4, 0.0) && w.is_due(4, 0.6, 0.0) && w.is_due(7, -6.0, 0.0));
     }
 
     #[test]
