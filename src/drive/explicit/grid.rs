@@ -376,9 +376,10 @@ impl GridStep {
     ) -> Self {
         let rows = layout.rows;
         let count = count.clamp(1, rows);
+        let bounds = band_bounds(rows, count);
         let items: Vec<GridItem> = (0..count)
             .map(|k| {
-                let r = k * rows / count..(k + 1) * rows / count;
+                let r = bounds[k]..bounds[k + 1];
                 let lo = layout.base(r.start as isize - 1) - 1;
                 let hi = (layout.base(r.end as isize + 1) + layout.m).min(layout.len());
                 let n = hi - lo;
@@ -543,6 +544,22 @@ impl GridStep {
             .map(|item| item.step(layout, stiffness_factor, constants, watch, l))
             .reduce(|| false, |a, b| a || b)
     }
+}
+
+/// The first row of each of `count` bands of `rows` rows, and `rows` last:
+/// bands of equal work, where every band but the first also evaluates the
+/// contacts of the row below it (so it has a row fewer), each at least one
+/// row.
+fn band_bounds(rows: usize, count: usize) -> Vec<usize> {
+    let work = rows + count - 1;
+    let mut bounds = vec![0];
+    for k in 1..count {
+        let b = (k * work / count + 1).saturating_sub(k);
+        let lowest = bounds[k - 1] + 1;
+        bounds.push(b.clamp(lowest, rows - (count - k)));
+    }
+    bounds.push(rows);
+    bounds
 }
 
 /// Copies the displacements and velocities of `row` from `from` to `to`.
@@ -900,6 +917,18 @@ mod tests {
         assert_eq!(covered, l.contacts.len());
         let particles: usize = g.particle_runs.runs.iter().map(|x| x.len).sum();
         assert_eq!(particles, l.particles.len());
+    }
+
+    #[test]
+    fn bands_share_the_contact_rows_evenly() {
+        // 63 rows in two: 32 and 31 (the second also evaluates the row
+        // below it), 32 contact rows each.
+        assert_eq!(band_bounds(63, 2), vec![0, 32, 63]);
+        assert_eq!(band_bounds(64, 2), vec![0, 32, 64]);
+        assert_eq!(band_bounds(10, 3), vec![0, 4, 7, 10]);
+        assert_eq!(band_bounds(5, 1), vec![0, 5]);
+        // As many bands as rows: one row each.
+        assert_eq!(band_bounds(3, 3), vec![0, 1, 2, 3]);
     }
 
     #[test]
