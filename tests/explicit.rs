@@ -1112,19 +1112,6 @@ thickness = 0.1
 [[geometry.cut]]
 from = [0.0405, 0.0]
 to = [0.0405, 0.006]
-[material]
-young = 30e9
-poisson = 0.2
-density = 2400.0
-[damage]
-alpha = -2.25
-beta = 4.0
-c = 5e16
-[loading]
-control = "displacement"
-amplitude = 2e-6
-ratio = 0.1
-frequency = 500.0
 [[support]]
 region = [[0.003, 0.0], [0.007, 0.0025]]
 fix = "xy"
@@ -1134,11 +1121,6 @@ fix = "y"
 [[load]]
 region = [[0.037, 0.015], [0.043, 0.020]]
 direction = [0.0, -1.0]
-[solver]
-kind = "explicit"
-damping = 0.0295
-[stop]
-max_cycles = 1
 "#;
 
 /// A disc between two strips (a round outline).
@@ -1148,6 +1130,19 @@ shape = "disc"
 radius = 0.02
 diameter = 0.002
 thickness = 0.05
+[[support]]
+region = [[0.016, 0.0], [0.024, 0.0025]]
+fix = "xy"
+[[load]]
+region = [[0.016, 0.0375], [0.024, 0.040]]
+direction = [0.0, -1.0]
+"#;
+
+/// The specimen `geometry` (with its supports and head) of concrete in the
+/// explicit mode, its head moved by `amplitude` (m) at 500 Hz.
+fn explicit_specimen(geometry: &str, amplitude: f64) -> Case {
+    let rest = format!(
+        r#"
 [material]
 young = 30e9
 poisson = 0.2
@@ -1158,21 +1153,18 @@ beta = 4.0
 c = 5e16
 [loading]
 control = "displacement"
-amplitude = 1e-6
+amplitude = {amplitude:e}
 ratio = 0.1
 frequency = 500.0
-[[support]]
-region = [[0.016, 0.0], [0.024, 0.0025]]
-fix = "xy"
-[[load]]
-region = [[0.016, 0.0375], [0.024, 0.040]]
-direction = [0.0, -1.0]
 [solver]
 kind = "explicit"
 damping = 0.0295
 [stop]
 max_cycles = 1
-"#;
+"#
+    );
+    Case::from_toml(&format!("{geometry}{rest}")).unwrap()
+}
 
 #[test]
 fn the_grid_step_is_the_general_step_bit_for_bit_for_any_split() {
@@ -1184,8 +1176,8 @@ fn the_grid_step_is_the_general_step_bit_for_bit_for_any_split() {
     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     let cases = [
         bundled("explicit_cracked_plate.toml"),
-        Case::from_toml(NOTCHED_BEAM).unwrap(),
-        Case::from_toml(DISC).unwrap(),
+        explicit_specimen(NOTCHED_BEAM, 2e-6),
+        explicit_specimen(DISC, 1e-6),
     ];
     for case in &cases {
         let model = Model::from_case(case).unwrap();

@@ -288,20 +288,6 @@ impl<F: Fn(usize, f64, f64) -> bool + Sync> RowWatch for EachContact<F> {
     }
 }
 
-impl RowWatch for super::schedule::Watch<'_> {
-    #[inline]
-    fn any_due(
-        &self,
-        first: usize,
-        stride: usize,
-        dn: &[f64],
-        dt: &[f64],
-        scratch: &mut [Vec<f64>; 2],
-    ) -> bool {
-        super::schedule::Watch::any_due(self, first, stride, dn, dt, scratch)
-    }
-}
-
 /// The step's constants: the springs, the dashpots, the disc radius and the
 /// time step.
 #[derive(Copy, Clone, Debug)]

@@ -27,6 +27,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::grid::RowWatch;
 use crate::laws::contact::ContactField;
 use crate::model::Model;
 
@@ -114,12 +115,14 @@ impl Watch<'_> {
             [dn, dt],
         )
     }
+}
 
+impl RowWatch for Watch<'_> {
     /// Whether one of the contacts `first, first + stride, ...` at `dn`,
     /// `dt` is due: their displacements at the last evaluation gathered
     /// into `scratch` first, so that the test runs in a loop without
     /// indices (which the compiler vectorises).
-    pub fn any_due(
+    fn any_due(
         &self,
         first: usize,
         stride: usize,
@@ -150,7 +153,7 @@ impl Watch<'_> {
     }
 }
 
-/// [`Watch::any_due`]'s test of a run, compiled for the processor's vector
+/// [`RowWatch::any_due`]'s test of a run, compiled for the processor's vector
 /// instructions.
 struct AnyMoved<'a> {
     springs: [f64; 2],
@@ -246,8 +249,8 @@ impl DamageSchedule {
         Some(move |c: usize, n: f64, t: f64| w.is_due(c, n, t))
     }
 
-    /// The test of [`Self::watch`] as a [`Watch`], which also takes rows of
-    /// contacts at once ([`Watch::any_due`]).
+    /// The test of [`Self::watch`] as a [`Watch`], which the grid step
+    /// also runs over rows of contacts at once.
     pub fn watching<'a>(&'a self, model: &Model) -> Option<Watch<'a>> {
         let (dn0, dt0) = &self.evaluated_at;
         if dn0.is_empty() || self.dense {
