@@ -1139,8 +1139,9 @@ direction = [0.0, -1.0]
 "#;
 
 /// The specimen `geometry` (with its supports and head) of concrete in the
-/// explicit mode, its head moved by `amplitude` (m) at 500 Hz.
-fn explicit_specimen(geometry: &str, amplitude: f64) -> Case {
+/// explicit mode, its head under `control` of `amplitude` (m or N) at
+/// 500 Hz.
+fn explicit_specimen(geometry: &str, control: &str, amplitude: f64) -> Case {
     let rest = format!(
         r#"
 [material]
@@ -1152,7 +1153,7 @@ alpha = -2.25
 beta = 4.0
 c = 5e16
 [loading]
-control = "displacement"
+control = "{control}"
 amplitude = {amplitude:e}
 ratio = 0.1
 frequency = 500.0
@@ -1168,16 +1169,20 @@ max_cycles = 1
 
 #[test]
 fn the_grid_step_is_the_general_step_bit_for_bit_for_any_split() {
-    // On the cracked plate (broken contacts), a notched beam and a disc,
-    // with damaged and broken contacts: the grid step and the general one
+    // On the cracked plate (broken contacts), the plate under imposed
+    // stress (its platen), a notched beam with its head under imposed
+    // displacement and force, and a disc, with damaged and broken
+    // contacts: the grid step and the general one
     // give the same displacements, velocities, contact field and watch
     // answers, bit for bit, in 1, 2 and 3 work items, also across a
     // reading of the state and a save and restore in the middle.
     let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     let cases = [
         bundled("explicit_cracked_plate.toml"),
-        explicit_specimen(NOTCHED_BEAM, 2e-6),
-        explicit_specimen(DISC, 1e-6),
+        bundled("uncracked_plate_stress.toml"),
+        explicit_specimen(NOTCHED_BEAM, "displacement", 2e-6),
+        explicit_specimen(NOTCHED_BEAM, "force", 300.0),
+        explicit_specimen(DISC, "displacement", 1e-6),
     ];
     for case in &cases {
         let model = Model::from_case(case).unwrap();

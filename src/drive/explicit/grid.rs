@@ -134,6 +134,18 @@ impl GridLayout {
         (self.rows + 4) * self.m + 2
     }
 
+    /// The slot offsets back from a disc of `row` to its lower-left and
+    /// lower-right neighbours, whose upper-right and upper-left contacts
+    /// reach it (below the first row: the padding row's zeros).
+    #[inline]
+    fn below(&self, row: usize) -> (usize, usize) {
+        if row == 0 {
+            (self.m, self.m)
+        } else {
+            (self.offset(2, row - 1), self.offset(1, row - 1))
+        }
+    }
+
     /// The slot offset from a disc of `row` to its neighbour of
     /// orientation `o`.
     #[inline]
@@ -435,6 +447,38 @@ impl GridStep {
         });
     }
 
+    /// Sets DOF `dof` (3 a particle) in its disc's own item; the copies in
+    /// the other items follow at the next [`Self::exchange`].
+    pub(super) fn set(&mut self, dof: usize, u: f64, v: f64) {
+        let (k, s) = self.at[dof / 3];
+        let item = &mut self.items[k as usize];
+        item.u[dof % 3][s as usize] = u;
+        item.v[dof % 3][s as usize] = v;
+    }
+
+    /// The force (N) or moment (N·m) of the last step's contacts on DOF
+    /// `dof` (3 a particle), summed as the step sums it.
+    pub(super) fn force(&self, dof: usize) -> f64 {
+        let layout = &self.layout;
+        let (k, s) = self.at[dof / 3];
+        let (item, s, a) = (&self.items[k as usize], s as usize, dof % 3);
+        let row = (s + item.lo - 1) / layout.m - 1;
+        let (below_left, below_right) = layout.below(row);
+        let sign = if a == 2 { 1.0 } else { -1.0 };
+        let f = |o: usize, slot: usize| item.force[o][a][slot];
+        disc_force(
+            sign,
+            [
+                f(2, s - below_left),
+                f(1, s - below_right),
+                f(0, s - 1),
+                f(0, s),
+                f(1, s),
+                f(2, s),
+            ],
+        )
+    }
+
     /// The displacements (`velocities`: the velocities) of every DOF.
     pub(super) fn motion(&self, velocities: bool) -> Vec<f64> {
         let mut out = vec![0.0; 3 * self.at.len()];
@@ -619,16 +663,9 @@ impl GridItem {
         // Each disc's force in the order of its contacts, and the leapfrog.
         for r in first..end {
             let base = layout.base(r as isize);
-            // Below the first row: the padding row's zeros.
-            let below = |o: usize| {
-                if r == 0 {
-                    m
-                } else {
-                    layout.offset(o, r - 1)
-                }
-            };
             let a = base - lo;
-            let (bl, br) = (a - below(2), a - below(1));
+            let (below_left, below_right) = layout.below(r);
+            let (bl, br) = (a - below_left, a - below_right);
             for dof in 0..3 {
                 let sign = if dof == 2 { 1.0 } else { -1.0 };
                 let [f0, f1, f2] = [
@@ -812,6 +849,22 @@ fn contact(k: GridConstants, [nx, ny, factor]: [f64; 3], u: [f64; 6], v: [f64; 6
     ]
 }
 
+/// One DOF's force (or moment) on a disc from its six contacts' forces on
+/// their first discs, in the order of the disc's contacts (below-left,
+/// below-right, left, right, upper-left, upper-right), `sign` on the three
+/// where it is the second disc.
+#[inline(always)]
+fn disc_force(sign: f64, [bl, br, left, right, ul, ur]: [f64; 6]) -> f64 {
+    let mut f = 0.0;
+    f += sign * bl;
+    f += sign * br;
+    f += sign * left;
+    f += right;
+    f += ul;
+    f += ur;
+    f
+}
+
 /// One row of discs, one DOF: the force from its six neighbours' contacts
 /// (`sign` on those where it is the second disc: -1 for the forces, +1 for
 /// the moment), then the leapfrog of `u` and `v` in place.
@@ -844,13 +897,7 @@ impl pulp::WithSimd for DiscRow<'_> {
         let (im, u, v) = (&self.inverse_mass[..n], &mut self.u[..n], &mut self.v[..n]);
         let (sign, dt) = (self.sign, self.dt);
         for l in 0..n {
-            let mut f = 0.0;
-            f += sign * bl[l];
-            f += sign * br[l];
-            f += sign * left[l];
-            f += right[l];
-            f += ul[l];
-            f += ur[l];
+            let f = disc_force(sign, [bl[l], br[l], left[l], right[l], ul[l], ur[l]]);
             v[l] += dt * f * im[l];
             u[l] += dt * v[l];
         }

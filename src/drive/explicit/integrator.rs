@@ -4,11 +4,11 @@
 //! parallel region over work items with no shared writes: every result is
 //! computed by one work item from inputs it only reads, so a run is
 //! bit-identical for any thread count. On a lattice of hexagonal rows
-//! (a rectangle, polygon or disc of the packing) without a platen (under
-//! imposed strain or displacement) the items are bands of rows that hold
-//! the motion from step to step in vectorised loops (the module `grid`);
-//! on any other, they are ranges of contacts that also advance their own
-//! ranges of particles (`StepItems`). Both give the same bits.
+//! (a rectangle, polygon or disc of the packing) the items are bands of
+//! rows that hold the motion from step to step in vectorised loops (the
+//! module `grid`); on any other, they are ranges of contacts that also
+//! advance their own ranges of particles (`StepItems`). Both give the same
+//! bits.
 
 use std::sync::OnceLock;
 
@@ -119,6 +119,15 @@ struct Platen {
     v: f64,
 }
 
+impl Platen {
+    /// One leapfrog step under the contacts' `internal` force on its discs
+    /// along its axis and the load at factor `l0`.
+    fn advance(&mut self, internal: f64, l0: f64, dt: f64) {
+        let force = self.peak_force * l0 + internal;
+        leapfrog(&mut self.u, &mut self.v, dt * force / self.mass, dt);
+    }
+}
+
 /// Dashpot coefficients, N·s/m.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Damping {
@@ -168,8 +177,8 @@ pub struct Dynamics {
     damping: Damping,
     incidence: Incidence,
     items: StepItems,
-    /// The step on the lattice's hexagonal grid, where it has one and no
-    /// platen (None: the general step of `items`).
+    /// The step on the lattice's hexagonal grid, where it has one (None:
+    /// the general step of `items`).
     grid: Option<GridStep>,
     /// Whether the grid holds the current displacements and velocities
     /// (false: `u` and `v` are newer, after [`Self::new`], a restore or a
@@ -241,7 +250,6 @@ impl Dynamics {
         });
         let (f0, r0) = (load.factor(0.0), load.rate(-0.5 * dt));
         let grid = GridLayout::of(lattice)
-            .filter(|_| platen.is_none())
             .map(|layout| GridStep::new(layout, 1, &inverse_mass, &prescribed));
         Self {
             u: OnceLock::from(u_peak.iter().map(|x| f0 * x).collect::<Vec<_>>()),
@@ -275,8 +283,8 @@ impl Dynamics {
     }
 
     /// Whether it steps on the lattice's hexagonal grid: a lattice of rows
-    /// whose every contact joins grid neighbours, with no platen (the
-    /// vectorised step of the module `grid`).
+    /// whose every contact joins grid neighbours (the vectorised step of
+    /// the module `grid`).
     pub fn steps_on_grid(&self) -> bool {
         self.grid.is_some()
     }
@@ -486,6 +494,18 @@ impl Dynamics {
             watch,
             [l0, l1],
         );
+        if let Some(platen) = self.platen.as_mut() {
+            let axis = platen.axis;
+            let internal: f64 = platen
+                .particles
+                .iter()
+                .map(|p| grid.force(3 * p.idx() + axis))
+                .sum();
+            platen.advance(internal, l0, self.dt);
+            for p in &platen.particles {
+                grid.set(3 * p.idx() + axis, platen.u, platen.v);
+            }
+        }
         grid.exchange();
         self.u.take();
         self.v.take();
@@ -554,8 +574,7 @@ impl Dynamics {
                 .iter()
                 .map(|p| incidence.force(field, p.idx())[platen.axis])
                 .sum();
-            let force = platen.peak_force * l0 + internal;
-            leapfrog(&mut platen.u, &mut platen.v, dt * force / platen.mass, dt);
+            platen.advance(internal, l0, dt);
             for p in &platen.particles {
                 u[3 * p.idx() + platen.axis] = platen.u;
                 v[3 * p.idx() + platen.axis] = platen.v;
