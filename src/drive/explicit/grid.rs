@@ -27,6 +27,8 @@ use crate::lattice::ids::ParticleId;
 use crate::lattice::Lattice;
 use crate::laws::contact::ContactField;
 
+use super::integrator::prescribed_motion;
+
 /// No contact in a slot.
 const NONE: u32 = u32::MAX;
 
@@ -50,8 +52,7 @@ pub(super) struct GridLayout {
     /// Each orientation's contact normal in each slot (0 without one).
     nx: [Vec<f64>; ORIENTATIONS],
     ny: [Vec<f64>; ORIENTATIONS],
-    /// First particle and first contact of each row (and the totals last).
-    row_particles: Vec<usize>,
+    /// First contact of each row (and the total last).
     row_contacts: Vec<usize>,
     /// The particles in runs of consecutive slots, and the first run of
     /// each row (and the count last).
@@ -194,7 +195,6 @@ impl GridLayout {
             contact: std::array::from_fn(|_| Vec::new()),
             nx: std::array::from_fn(|_| Vec::new()),
             ny: std::array::from_fn(|_| Vec::new()),
-            row_particles: Vec::new(),
             row_contacts: Vec::new(),
             particle_runs: Runs::default(),
             contact_runs: std::array::from_fn(|_| Runs::default()),
@@ -242,9 +242,6 @@ impl GridLayout {
                 last = Some(at);
             }
         }
-        out.row_particles = (0..=rows)
-            .map(|r| ps.row.partition_point(|&row| (row as usize) < r))
-            .collect();
         let contact_rows: Vec<usize> = (0..nc).map(|c| row_of(cs.i[c].idx())).collect();
         out.row_contacts = (0..=rows)
             .map(|r| contact_rows.partition_point(|&row| row < r))
@@ -690,8 +687,7 @@ impl GridItem {
             }
         }
         for &(a, s, peak) in &self.prescribed {
-            self.v[a][s] = peak * (l1 - l0) / k.dt;
-            self.u[a][s] = peak * l1;
+            [self.u[a][s], self.v[a][s]] = prescribed_motion(peak, [l0, l1], k.dt);
         }
         seen
     }

@@ -184,7 +184,8 @@ pub struct Dynamics {
     /// (false: `u` and `v` are newer, after [`Self::new`], a restore or a
     /// set).
     grid_current: bool,
-    /// The next step's displacements and velocities, as the step writes them.
+    /// The next step's displacements and velocities, as the general step
+    /// writes them (empty until it runs).
     u_next: Vec<f64>,
     v_next: Vec<f64>,
 }
@@ -268,8 +269,8 @@ impl Dynamics {
             items: StepItems::default(),
             grid,
             grid_current: false,
-            u_next: vec![0.0; 3 * np],
-            v_next: vec![0.0; 3 * np],
+            u_next: Vec::new(),
+            v_next: Vec::new(),
         }
     }
 
@@ -460,20 +461,17 @@ impl Dynamics {
     ) -> bool {
         let count = lattice.contacts.len().div_ceil(chunk);
         if self.grid.as_ref().is_some_and(|g| g.count() != count) {
+            // Another thread count: new bands, loaded from the vectors.
             self.hold_in_vectors();
         }
         let Some(grid) = self.grid.as_mut() else {
             unreachable!("a grid step needs the grid")
         };
-        if grid.count() != count {
-            *grid = GridStep::new(
-                grid.layout.clone(),
-                count,
-                &self.inverse_mass,
-                &self.prescribed,
-            );
-        }
         if !self.grid_current {
+            if grid.count() != count {
+                let layout = grid.layout.clone();
+                *grid = GridStep::new(layout, count, &self.inverse_mass, &self.prescribed);
+            }
             let (u, v) = (self.u.take(), self.v.take());
             grid.load(
                 u.as_deref().expect("the displacements"),
@@ -535,6 +533,8 @@ impl Dynamics {
         else {
             unreachable!("without a grid the state is in its vectors")
         };
+        self.u_next.resize(u.len(), 0.0);
+        self.v_next.resize(v.len(), 0.0);
         let pass = ContactPass {
             lattice,
             law,
@@ -564,8 +564,7 @@ impl Dynamics {
         std::mem::swap(u, &mut self.u_next);
         std::mem::swap(v, &mut self.v_next);
         for &(k, peak) in &self.prescribed {
-            v[k] = peak * (l1 - l0) / dt;
-            u[k] = peak * l1;
+            [u[k], v[k]] = prescribed_motion(peak, [l0, l1], dt);
         }
         let incidence = &self.incidence;
         if let Some(platen) = self.platen.as_mut() {
@@ -596,6 +595,14 @@ impl Dynamics {
             .map(|(v, m)| m * v * v)
             .sum::<f64>()
     }
+}
+
+/// A prescribed DOF of peak `peak` at the end of a step of `dt` over which
+/// the load factor goes from `l[0]` to `l[1]`: its displacement `peak · l1`
+/// and its velocity over the step.
+#[inline]
+pub(super) fn prescribed_motion(peak: f64, [l0, l1]: [f64; 2], dt: f64) -> [f64; 2] {
+    [peak * l1, peak * (l1 - l0) / dt]
 }
 
 /// One leapfrog step of a free DOF: `v += Δv`, then `u += Δt v`.
